@@ -1,0 +1,199 @@
+"""Files of an evaluation: ``metrics.json``, CSV trajectories and ``results.md`` (ours beside the paper's).
+
+The keys and columns are fixed and documented in ``docs/evaluation.md``. Non-finite numbers
+(a metric that could not be computed) are written as JSON ``null`` and as empty CSV cells.
+"""
+
+from __future__ import annotations
+
+import csv
+import json
+import math
+from pathlib import Path
+
+import numpy as np
+
+from . import metrics as M
+from .records import EvalRecord
+
+# The paper's numbers (Result section). Robots: "none" = Mini Cheetah alone; "with arm" figures are
+# for WidowX in the turn and balance experiments (the arm used there) and per arm for aerial.
+PAPER = {
+    "turn": {"pushout_max_m_4.5": {"none": 1.74, "widowx": 1.2, "viperx": 1.2}},
+    "aerial": {
+        "max_rotation_deg_0_5s": {"none": 15.0, "widowx": 50.0, "viperx": 65.0},
+        "success_rate": {"none": 0.0, "widowx": 0.0, "viperx": 1.0},
+    },
+    "balance": {"survival_rate": {"none": 0.715, "widowx": 0.815, "viperx": 0.815}},
+}
+
+TURN_CSV_COLUMNS = ("t", "x", "y", "yaw", "ideal_x", "ideal_y")
+
+
+def speed_key(speed: float) -> str:
+    """``3.0 -> "3.0"``, ``4.25 -> "4.25"``: the key of a speed in ``metrics.json`` and file names."""
+    s = f"{float(speed):.2f}".rstrip("0")
+    return s + "0" if s.endswith(".") else s
+
+
+def _clean(x):
+    """JSON-safe copy: numpy scalars to Python, non-finite floats to ``None``."""
+    if isinstance(x, dict):
+        return {str(k): _clean(v) for k, v in x.items()}
+    if isinstance(x, (list, tuple)):
+        return [_clean(v) for v in x]
+    if isinstance(x, np.ndarray):
+        return _clean(x.tolist())
+    if isinstance(x, (bool, np.bool_)):
+        return bool(x)
+    if isinstance(x, (int, np.integer)):
+        return int(x)
+    if isinstance(x, (float, np.floating)):
+        return float(x) if math.isfinite(float(x)) else None
+    return x
+
+
+def _nanmax(values) -> float:
+    v = np.asarray([x for x in values if x is not None and math.isfinite(x)], dtype=float)
+    return float(v.max()) if v.size else math.nan
+
+
+def metrics_dict(rec: EvalRecord) -> dict:
+    """The content of ``metrics.json`` for one checkpoint (exactly the documented keys)."""
+    out = {"task": rec.task, "robot": rec.robot, "checkpoint": rec.checkpoint}
+    if rec.task == "turn":
+        out["speeds"] = {speed_key(tr.speed_mps): tr.metrics() for tr in rec.turn}
+    elif rec.task == "aerial":
+        grid = [tr.metrics() for tr in rec.aerial]
+        out["grid"] = grid
+        out["success_rate"] = float(np.mean([g["success"] for g in grid])) if grid else math.nan
+        out["max_rotation_deg_0_5s"] = _nanmax(g["max_rotation_deg_0_5s"] for g in grid)
+    elif rec.task == "balance":
+        J = np.array([p.impulse_Ns for p in rec.balance], dtype=float).reshape(-1, 3)
+        s = np.array([p.survived for p in rec.balance], dtype=bool)
+        out["grid"] = [{"impulse_Ns": [float(v) for v in p.impulse_Ns], "survived": bool(p.survived)}
+                       for p in rec.balance]
+        out["survival_rate"] = M.survival_rate(s)
+        out["survival_rate_in_training_region"] = M.survival_rate_in_training_region(J, s, rec.training_region_Ns)
+    else:
+        raise ValueError(f"unknown task {rec.task!r}; expected turn, aerial or balance")
+    return _clean(out)
+
+
+def write_metrics_json(rec: EvalRecord, out_dir: Path) -> Path:
+    path = Path(out_dir) / "metrics.json"
+    path.parent.mkdir(parents=True, exist_ok=True)
+    path.write_text(json.dumps(metrics_dict(rec), indent=2, allow_nan=False) + "\n")
+    return path
+
+
+def _fmt_cell(v) -> str:
+    if isinstance(v, (bool, np.bool_)):
+        return str(int(v))
+    v = float(v)
+    return "" if not math.isfinite(v) else f"{v:.6g}"
+
+
+def _write_csv(path: Path, columns, rows) -> Path:
+    path.parent.mkdir(parents=True, exist_ok=True)
+    with open(path, "w", newline="") as f:
+        w = csv.writer(f)
+        w.writerow(columns)
+        for r in rows:
+            w.writerow([_fmt_cell(v) for v in r])
+    return path
+
+
+def write_csvs(rec: EvalRecord, out_dir: Path) -> list[Path]:
+    """Turn: ``turn_<speed>.csv`` (t, x, y, yaw, ideal_x, ideal_y; every 0.05 s, t = time since the
+    command). Aerial: ``aerial_tilt.csv`` (height_m, angle_deg, t, tilt_deg; full rate, 0–2 s).
+    Balance: ``balance_grid.csv`` (impulse_x_Ns, impulse_y_Ns, impulse_z_Ns, survived)."""
+    out_dir = Path(out_dir)
+    paths = []
+    if rec.task == "turn":
+        for tr in rec.turn:
+            s = tr.sampled()
+            rows = zip(*(s[c] for c in TURN_CSV_COLUMNS))
+            paths.append(_write_csv(out_dir / f"turn_{speed_key(tr.speed_mps)}.csv", TURN_CSV_COLUMNS, rows))
+    elif rec.task == "aerial":
+        rows = []
+        for tr in rec.aerial:
+            keep = tr.t <= 2.0 + 1e-9
+            rows += [(tr.height_m, tr.angle_deg, t, d) for t, d in zip(tr.t[keep], np.degrees(tr.tilt_rad[keep]))]
+        paths.append(_write_csv(out_dir / "aerial_tilt.csv", ("height_m", "angle_deg", "t", "tilt_deg"), rows))
+    elif rec.task == "balance":
+        rows = [(*p.impulse_Ns, p.survived) for p in rec.balance]
+        paths.append(_write_csv(out_dir / "balance_grid.csv",
+                                ("impulse_x_Ns", "impulse_y_Ns", "impulse_z_Ns", "survived"), rows))
+    return paths
+
+
+# ---------------------------------------------------------------------------------------- results.md
+def _num(v, fmt="{:.2f}", pct=False) -> str:
+    if v is None or (isinstance(v, float) and not math.isfinite(v)):
+        return "–"
+    return f"{100 * v:.1f}%" if pct else fmt.format(v)
+
+
+def results_markdown(records: list[EvalRecord]) -> str:
+    """``results.md``: one table per task, one row per checkpoint, our number beside the paper's."""
+    if not records:
+        raise ValueError("no records")
+    task = records[0].task
+    lines = [f"# Evaluation: task `{task}`", ""]
+    md = [metrics_dict(r) for r in records]
+    if task == "turn":
+        speeds = sorted({k for m in md for k in m["speeds"]}, key=float)
+        lines += ["Push-out: largest distance of the path from the ideal one after the 135° command "
+                  "(see docs/evaluation.md). Paper: 1.74 m without the arm, 1.2 m with it, at 4.5 m/s.", ""]
+        head = "| checkpoint | robot | " + " | ".join(f"push-out {s} m/s (m)" for s in speeds)
+        head += " | paper at 4.5 m/s (m) | t90 at 4.5 (s) | heading error 2 s at 4.5 (°) |"
+        lines += [head, "|" + "---|" * (head.count("|") - 1)]
+        for r, m in zip(records, md):
+            cells = [_num(m["speeds"].get(s, {}).get("pushout_max_m")) for s in speeds]
+            at45 = m["speeds"].get("4.5", {})
+            paper = PAPER["turn"]["pushout_max_m_4.5"].get(r.robot)
+            lines.append(f"| {r.label} | {r.robot} | " + " | ".join(cells)
+                         + f" | {_num(paper)} | {_num(at45.get('t90_s'))} | {_num(at45.get('heading_err_2s_deg'), '{:.1f}')} |")
+    elif task == "aerial":
+        lines += ["Drops from {1.5, 1.75, 2.0, 2.25} m × {90, 105, 120}°. Max rotation: how far body z "
+                  "turned toward world z in the first 0.5 s (max over the grid). Paper: 15°, 50°, 65° for "
+                  "none, WidowX, ViperX; ViperX lands in every cell, the others in none.", ""]
+        lines += ["| checkpoint | robot | max rotation 0–0.5 s (°) | paper (°) | success rate | paper |",
+                  "|---|---|---|---|---|---|"]
+        for r, m in zip(records, md):
+            lines.append(
+                f"| {r.label} | {r.robot} | {_num(m['max_rotation_deg_0_5s'], '{:.1f}')} | "
+                f"{_num(PAPER['aerial']['max_rotation_deg_0_5s'].get(r.robot), '{:.0f}')} | "
+                f"{_num(m['success_rate'], pct=True)} | {_num(PAPER['aerial']['success_rate'].get(r.robot), pct=True)} |")
+        lines += ["", "Per cell (success, max rotation °):", ""]
+        cells = sorted({(g["height_m"], g["angle_deg"]) for m in md for g in m["grid"]})
+        lines += ["| checkpoint | " + " | ".join(f"{h:g} m, {a:g}°" for h, a in cells) + " |",
+                  "|---|" + "---|" * len(cells)]
+        for r, m in zip(records, md):
+            by = {(g["height_m"], g["angle_deg"]): g for g in m["grid"]}
+            lines.append(f"| {r.label} | " + " | ".join(
+                ("✓ " if by[c]["success"] else "✗ ") + _num(by[c]["max_rotation_deg_0_5s"], "{:.0f}")
+                if c in by else "–" for c in cells) + " |")
+    elif task == "balance":
+        lo, hi = records[0].training_region_Ns
+        lines += [f"Walking at 1 m/s, one impulse on the trunk; survived = no fall within 3 s. Training "
+                  f"region: {lo:g} ≤ |J| ≤ {hi:g} N·s. Paper: 71.5 % without the arm, 81.5 % with it.", ""]
+        lines += ["| checkpoint | robot | points | survival rate | paper | in training region |",
+                  "|---|---|---|---|---|---|"]
+        for r, m in zip(records, md):
+            lines.append(f"| {r.label} | {r.robot} | {len(m['grid'])} | {_num(m['survival_rate'], pct=True)} | "
+                         f"{_num(PAPER['balance']['survival_rate'].get(r.robot), pct=True)} | "
+                         f"{_num(m['survival_rate_in_training_region'], pct=True)} |")
+    lines += ["", "Checkpoints:", ""] + [f"- `{r.label}`: `{r.checkpoint}`" for r in records]
+    proto = records[0].protocol
+    if proto:
+        lines += ["", "Protocol settings:", "", "```", json.dumps(_clean(proto), indent=1), "```"]
+    return "\n".join(lines) + "\n"
+
+
+def write_results_md(records: list[EvalRecord], out_dir: Path) -> Path:
+    path = Path(out_dir) / "results.md"
+    path.parent.mkdir(parents=True, exist_ok=True)
+    path.write_text(results_markdown(records))
+    return path

@@ -1,0 +1,136 @@
+"""Evaluation outputs: metrics.json keys, CSV columns, results.md and figures, from synthetic records
+(no simulator), and mode=eval end to end on a freshly initialised policy (needs tailwarp.env)."""
+
+import csv
+import json
+import math
+
+import numpy as np
+import pytest
+
+from tailwarp.eval import metrics as M
+from tailwarp.eval.figures import write_figure
+from tailwarp.eval.records import AerialTrace, BalancePoint, EvalRecord, TurnTrace
+from tailwarp.eval.results import metrics_dict, write_csvs, write_metrics_json, write_results_md
+
+TURN = math.radians(135.0)
+
+
+def _turn_record(robot="widowx", offset=0.0):
+    traces = []
+    for v in (3.0, 3.5, 4.0, 4.5):
+        t = np.arange(0.0, 5.0 + 1e-9, 0.02)
+        xy = M.ideal_turn_path(t, 2.0, (2.0 * v, 0.0), v, 0.0, TURN)
+        xy[t > 2.5] += offset * np.array([math.sin(TURN), -math.cos(TURN)])
+        yaw = np.clip((t - 2.0) * 4.0, 0.0, TURN)
+        traces.append(TurnTrace(v, t, xy, yaw, 2.0, 0.0, TURN))
+    return EvalRecord("turn", robot, f"/runs/{robot}/model_10.pt", robot, turn=traces)
+
+
+def _aerial_record(robot="viperx", rotate_deg=40.0):
+    traces = []
+    for h in (1.5, 1.75, 2.0, 2.25):
+        for a in (90.0, 105.0, 120.0):
+            t = np.arange(0.0, 3.0, 0.01)
+            tilt = np.radians(np.maximum(a - rotate_deg * np.clip(t / 0.3, 0, 1), 0.0))
+            t_td = math.sqrt(2 * h / 9.81)
+            feet = np.repeat((t >= t_td)[:, None], 4, axis=1)
+            tilt = np.where(t >= t_td, 0.05, tilt)
+            traces.append(AerialTrace(h, a, t, tilt, feet, np.zeros(t.size, bool)))
+    return EvalRecord("aerial", robot, None, robot, aerial=traces)
+
+
+def _balance_record(robot="none"):
+    pts = []
+    for y in (-100.0, -50.0, 0.0, 50.0, 100.0):
+        for z in (-100.0, -50.0, 0.0, 50.0, 100.0):
+            if math.hypot(y, z) <= 100.0 + 1e-9:
+                pts.append(BalancePoint((0.0, y, z), survived=abs(y) < 75.0))
+    pts.append(BalancePoint((100.0, 0.0, 0.0), survived=True))
+    return EvalRecord("balance", robot, "/c.pt", robot, balance=pts)
+
+
+def test_turn_metrics_json_keys_and_values(tmp_path):
+    rec = _turn_record(offset=0.5)
+    p = write_metrics_json(rec, tmp_path)
+    m = json.loads(p.read_text())
+    assert set(m) == {"task", "robot", "checkpoint", "speeds"}
+    assert set(m["speeds"]) == {"3.0", "3.5", "4.0", "4.5"}
+    for v in m["speeds"].values():
+        assert set(v) == {"pushout_max_m", "t90_s", "heading_err_2s_deg"}
+        assert v["pushout_max_m"] == pytest.approx(0.5, abs=1e-9)
+        assert v["t90_s"] == pytest.approx(0.9 * TURN / 4.0, abs=1e-6)
+        assert v["heading_err_2s_deg"] == pytest.approx(0.0, abs=1e-6)
+
+
+def test_turn_csv_columns_and_sampling(tmp_path):
+    rec = _turn_record()
+    paths = write_csvs(rec, tmp_path)
+    assert sorted(p.name for p in paths) == ["turn_3.0.csv", "turn_3.5.csv", "turn_4.0.csv", "turn_4.5.csv"]
+    with open(tmp_path / "turn_4.5.csv") as f:
+        rows = list(csv.DictReader(f))
+    assert list(rows[0]) == ["t", "x", "y", "yaw", "ideal_x", "ideal_y"]
+    t = np.array([float(r["t"]) for r in rows])
+    np.testing.assert_allclose(np.diff(t), 0.05, atol=1e-6)  # every 0.05 s
+    assert t[0] == pytest.approx(-1.0) and t[-1] == pytest.approx(3.0)  # 1 s before to the end
+    # the path follows the ideal exactly here
+    for r in rows:
+        assert float(r["x"]) == pytest.approx(float(r["ideal_x"]), abs=1e-4)
+
+
+def test_aerial_metrics(tmp_path):
+    m = json.loads(write_metrics_json(_aerial_record(rotate_deg=40.0), tmp_path).read_text())
+    assert set(m) == {"task", "robot", "checkpoint", "grid", "success_rate", "max_rotation_deg_0_5s"}
+    assert len(m["grid"]) == 12
+    assert set(m["grid"][0]) == {"height_m", "angle_deg", "success", "max_rotation_deg_0_5s"}
+    assert m["success_rate"] == 1.0
+    # every drop lands after 0.5 s, so the rotation in the first 0.5 s is the 40 deg of the ramp
+    assert m["max_rotation_deg_0_5s"] == pytest.approx(40.0, abs=1e-6)
+    write_csvs(_aerial_record(), tmp_path)
+    assert (tmp_path / "aerial_tilt.csv").read_text().startswith("height_m,angle_deg,t,tilt_deg")
+
+
+def test_balance_metrics(tmp_path):
+    rec = _balance_record()
+    m = json.loads(write_metrics_json(rec, tmp_path).read_text())
+    assert set(m) == {"task", "robot", "checkpoint", "grid", "survival_rate", "survival_rate_in_training_region"}
+    assert set(m["grid"][0]) == {"impulse_Ns", "survived"}
+    s = np.array([g["survived"] for g in m["grid"]])
+    J = np.array([g["impulse_Ns"] for g in m["grid"]])
+    assert m["survival_rate"] == pytest.approx(s.mean())
+    inside = (np.linalg.norm(J, axis=1) >= 50) & (np.linalg.norm(J, axis=1) <= 100)
+    assert m["survival_rate_in_training_region"] == pytest.approx(s[inside].mean())
+    assert m["survival_rate_in_training_region"] < m["survival_rate"]  # the origin (survived) is outside
+
+
+def test_nan_written_as_null(tmp_path):
+    rec = _turn_record()
+    rec.turn[0].yaw = np.zeros_like(rec.turn[0].yaw)  # never turns: t90 undefined
+    m = json.loads(write_metrics_json(rec, tmp_path).read_text())
+    assert m["speeds"]["3.0"]["t90_s"] is None
+    assert metrics_dict(rec)["speeds"]["3.0"]["heading_err_2s_deg"] == pytest.approx(135.0)
+
+
+@pytest.mark.parametrize("make,name", [(_turn_record, "turn_trajectories.png"),
+                                       (_aerial_record, "aerial_rotation.png"),
+                                       (_balance_record, "balance_survival.png")])
+def test_figures_several_checkpoints_on_one_figure(tmp_path, make, name):
+    import matplotlib.image as mpimg
+
+    recs = [make(robot=r) for r in ("none", "widowx", "viperx")]
+    p = write_figure(recs, tmp_path)
+    assert p.name == name and p.stat().st_size > 10_000
+    img = mpimg.imread(p)
+    assert img.ndim == 3 and img.shape[0] > 200
+    md = write_results_md(recs, tmp_path).read_text()
+    for r in recs:
+        assert f"| {r.label} | {r.robot} |" in md
+
+
+def test_results_md_has_paper_numbers(tmp_path):
+    md = write_results_md([_turn_record("none"), _turn_record("widowx", offset=1.0)], tmp_path).read_text()
+    assert "| 1.74 |" in md and "| 1.20 |" in md and "| 1.00 |" in md
+    md = write_results_md([_aerial_record("none"), _aerial_record("viperx")], tmp_path).read_text()
+    assert "| 15 |" in md and "| 65 |" in md
+    md = write_results_md([_balance_record("none"), _balance_record("widowx")], tmp_path).read_text()
+    assert "71.5%" in md and "81.5%" in md
