@@ -1,0 +1,3 @@
+# Training stage 2 of the task (the turn task has two; aerial and balance only stage 1).
+# id: read by tailwarp.env to pick the task's per-stage settings (task.stages.<id>). Keep this key.
+id: 2
