@@ -1,0 +1,243 @@
+"""Checkpoints for evaluation, play and export: find them, load them safely, rebuild the actor.
+
+The actor is rebuilt from the checkpoint alone (no simulator): rsl_rl's ``MLPModel`` with the
+hidden sizes read from the state dict, the activation and distribution from ``cfg.agent.actor``,
+and the observation groups and sizes from ``infos["observation_layout"]`` (stored by the runner).
+The rebuilt model is the same object rsl_rl's runner returns from ``get_inference_policy``: call it
+with a ``TensorDict`` of observation groups; it returns the deterministic action (the mean).
+"""
+
+from __future__ import annotations
+
+import re
+import warnings
+from pathlib import Path
+from typing import Any
+
+import torch
+from tensordict import TensorDict
+
+# ------------------------------------------------------------------------------- config access
+_MISSING = object()
+
+
+def cfg_get(cfg: Any, dotted: str, default: Any = None) -> Any:
+    """``cfg.a.b.c`` for dicts and OmegaConf nodes alike; ``default`` where a key is missing or null."""
+    node = cfg
+    for key in dotted.split("."):
+        if node is None:
+            return default
+        try:
+            node = node[key] if key in node else _MISSING
+        except TypeError:
+            node = getattr(node, key, _MISSING)
+        if node is _MISSING:
+            return default
+    return default if node is None else node
+
+
+def to_plain(x: Any) -> Any:
+    """OmegaConf containers to plain Python (dict/list); anything else unchanged."""
+    try:
+        from omegaconf import DictConfig, ListConfig, OmegaConf
+
+        if isinstance(x, (DictConfig, ListConfig)):
+            return OmegaConf.to_container(x, resolve=True)
+    except ImportError:  # pragma: no cover
+        pass
+    return x
+
+
+# ------------------------------------------------------------------------------ finding checkpoints
+_MODEL_RE = re.compile(r"model_(\d+)\.pt$")
+
+
+def newest_model_in(run_dir: Path) -> Path:
+    """The ``model_<it>.pt`` with the largest iteration in ``run_dir``."""
+    models = [(int(m.group(1)), p) for p in Path(run_dir).glob("model_*.pt") if (m := _MODEL_RE.search(p.name))]
+    if not models:
+        raise FileNotFoundError(f"no checkpoint model_<iteration>.pt in run folder {run_dir}")
+    return max(models)[1]
+
+
+def _find_latest_run(cfg) -> Path:
+    """The newest finished run of ``cfg.task.name`` and ``cfg.robot.name`` (provided by the runner)."""
+    try:
+        from tailwarp.runner import find_latest_run
+    except ImportError as e:  # the runner module is not there yet
+        raise FileNotFoundError(
+            "checkpoint=null needs tailwarp.runner.find_latest_run to locate the newest run "
+            f"({e}); pass checkpoint=PATH") from e
+    task, robot = cfg_get(cfg, "task.name"), cfg_get(cfg, "robot.name")
+    try:
+        run = find_latest_run(cfg)
+    except TypeError:
+        run = find_latest_run(task=task, robot=robot)
+    if run is None:
+        raise FileNotFoundError(f"no finished run of task={task} robot={robot} found; pass checkpoint=PATH")
+    return Path(run)
+
+
+def resolve_checkpoints(cfg) -> list[Path]:
+    """``cfg.checkpoint`` as a list of checkpoint files.
+
+    null → the newest model of the newest finished run of the task and robot; a ``.pt`` file → itself;
+    a run folder → its newest ``model_<it>.pt``; a list → each of those. Missing paths raise
+    ``FileNotFoundError`` naming the path looked for.
+    """
+    spec = to_plain(cfg_get(cfg, "checkpoint"))
+    if spec is None:
+        items = [_find_latest_run(cfg)]
+    elif isinstance(spec, (list, tuple)):
+        if not spec:
+            raise ValueError("checkpoint=[] is empty")
+        items = [Path(str(s)) for s in spec]
+    else:
+        items = [Path(str(spec))]
+    out = []
+    for p in items:
+        p = p.expanduser()
+        if p.is_dir():
+            out.append(newest_model_in(p))
+        elif p.is_file():
+            out.append(p)
+        else:
+            raise FileNotFoundError(f"checkpoint not found: {p} (looked for a file or a run folder at "
+                                    f"{p.resolve()})")
+    return out
+
+
+# ------------------------------------------------------------------------------------------ loading
+def load_checkpoint(path: Path) -> dict:
+    """Load a checkpoint with ``torch.load(weights_only=True)`` (through the runner's loader when present)."""
+    path = Path(path)
+    if not path.is_file():
+        raise FileNotFoundError(f"checkpoint not found: {path}")
+    try:
+        from tailwarp.runner import load_policy_checkpoint
+    except ImportError:
+        load_policy_checkpoint = None
+    if load_policy_checkpoint is not None:
+        ckpt = load_policy_checkpoint(path)
+    else:
+        ckpt = torch.load(path, map_location="cpu", weights_only=True)
+    if not isinstance(ckpt, dict) or "actor_state_dict" not in ckpt:
+        raise ValueError(f"{path} is not an rsl_rl 5.x checkpoint (no 'actor_state_dict'; keys: "
+                         f"{sorted(ckpt) if isinstance(ckpt, dict) else type(ckpt).__name__})")
+    return ckpt
+
+
+def checkpoint_infos(ckpt: dict) -> dict:
+    return ckpt.get("infos") or {}
+
+
+def checkpoint_robot(path: Path, ckpt: dict, default: str | None) -> str | None:
+    """Robot a checkpoint was trained for: ``infos["robot"]`` or the run's ``manifest.json``, else ``default``."""
+    infos = checkpoint_infos(ckpt)
+    for key in ("robot", "robot_name"):
+        if isinstance(infos.get(key), str):
+            return infos[key]
+    manifest = Path(path).parent / "manifest.json"
+    if manifest.is_file():
+        import json
+
+        try:
+            m = json.loads(manifest.read_text())
+        except json.JSONDecodeError:
+            m = {}
+        r = m.get("robot")
+        if isinstance(r, dict):
+            r = r.get("name")
+        if isinstance(r, str):
+            return r
+        r = cfg_get(m, "config.robot.name") or cfg_get(m, "cfg.robot.name")
+        if isinstance(r, str):
+            return r
+    return default
+
+
+# ------------------------------------------------------------------------------- rebuilding the actor
+def _linear_layers(sd: dict) -> list[tuple[int, torch.Tensor]]:
+    layers = []
+    for k, v in sd.items():
+        m = re.fullmatch(r"mlp\.(\d+)\.weight", k)
+        if m:
+            layers.append((int(m.group(1)), v))
+    if not layers:
+        raise ValueError("actor_state_dict has no 'mlp.<i>.weight': only rsl_rl MLPModel actors are supported")
+    return sorted(layers)
+
+
+def actor_group_dims(layout: dict | None, actor_groups: list[str], obs_dim: int) -> dict[str, int]:
+    """Size of each actor observation group from the observation layout; checked against the MLP input."""
+    if not layout:
+        if len(actor_groups) != 1:
+            raise ValueError("the checkpoint has no infos['observation_layout'] and the actor uses several "
+                             f"observation groups {actor_groups}: their sizes are unknown")
+        return {actor_groups[0]: obs_dim}
+    dims = {}
+    for g in actor_groups:
+        if g not in layout:
+            raise KeyError(f"observation group {g!r} of the actor is not in the checkpoint's observation layout "
+                           f"(groups: {[k for k in layout if k != 'actions']})")
+        dims[g] = int(sum(int(d) for _, d in layout[g]))
+    if sum(dims.values()) != obs_dim:
+        raise ValueError(f"the observation layout gives {dims} = {sum(dims.values())} inputs but the actor "
+                         f"network takes {obs_dim}")
+    return dims
+
+
+def build_actor(ckpt: dict, cfg=None, obs: TensorDict | None = None):
+    """Rebuild the checkpoint's actor (``rsl_rl.models.MLPModel``) in eval mode on the CPU.
+
+    ``obs``: a TensorDict of observation groups (e.g. from the env) to size the model; without it the
+    sizes come from the checkpoint's observation layout. Returns ``(actor, actor_groups)``.
+    """
+    from rsl_rl.models import MLPModel
+
+    sd = ckpt["actor_state_dict"]
+    actor_cfg = to_plain(cfg_get(cfg, "agent.actor", {})) or {}
+    cls = str(actor_cfg.get("class_name", "MLPModel"))
+    if cls.split(".")[-1].split(":")[-1] != "MLPModel":
+        raise NotImplementedError(f"only MLPModel actors can be rebuilt from a checkpoint, got {cls}")
+    actor_groups = list(to_plain(cfg_get(cfg, "agent.obs_groups.actor", ["policy"])))
+    layers = _linear_layers(sd)
+    obs_dim = int(layers[0][1].shape[1])
+    hidden = [int(w.shape[0]) for _, w in layers[:-1]]
+    layout = checkpoint_infos(ckpt).get("observation_layout")
+    if "distribution.std_param" in sd:
+        std_type, n_act = "scalar", int(sd["distribution.std_param"].numel())
+    elif "distribution.log_std_param" in sd:
+        std_type, n_act = "log", int(sd["distribution.log_std_param"].numel())
+    else:
+        std_type, n_act = None, int(layers[-1][1].shape[0])
+    if layout and layout.get("actions"):
+        n_act = len(layout["actions"])
+    dist_cfg = actor_cfg.get("distribution_cfg")
+    if dist_cfg is None:
+        dist_cfg = {"class_name": "GaussianDistribution"}
+        if std_type is None:
+            warnings.warn("no distribution in the actor and none in cfg.agent.actor: assuming Gaussian")
+    dist_cfg = dict(dist_cfg)
+    if std_type is not None and dist_cfg.get("class_name", "").endswith("GaussianDistribution"):
+        dist_cfg["std_type"] = std_type
+    if obs is None:
+        dims = actor_group_dims(layout, actor_groups, obs_dim)
+        obs = TensorDict({g: torch.zeros(1, d) for g, d in dims.items()}, batch_size=[1])
+    actor = MLPModel(obs, {"actor": actor_groups}, "actor", n_act, hidden_dims=hidden,
+                     activation=actor_cfg.get("activation", "elu"),
+                     obs_normalization=any(k.startswith("obs_normalizer.") for k in sd),
+                     distribution_cfg=dist_cfg)
+    actor.load_state_dict(sd, strict=True)
+    actor.eval()
+    return actor, actor_groups
+
+
+def policy_fn(actor):
+    """``obs TensorDict -> actions`` without gradients (deterministic)."""
+
+    @torch.no_grad()
+    def act(obs: TensorDict) -> torch.Tensor:
+        return actor(obs)
+
+    return act
