@@ -1,0 +1,2 @@
+# No schedule: the task's own command ranges are sampled.
+name: none

@@ -1,0 +1,97 @@
+"""Curricula over training iterations: what they schedule and the state they carry across resumes.
+
+A curriculum is told once per PPO iteration the iteration index and that iteration's mean per-step
+total reward (averaged over all worlds and the `num_steps_per_env` steps of the rollout), and
+answers with values the task's commands use:
+- `vx_mps`: the forward-speed command (replaces the task's sampled range), or absent;
+- `turn_window_steps`: the window in control steps in which the turn command is issued, or absent.
+
+`conf/curriculum/` options: `none`, `iteration_sigmoid` (paper eq. 2, stage 1), `reward_step`
+(paper eqs. 3–4, stage 2). Its `state_dict()` holds plain Python numbers, saved in every checkpoint
+and in `manifest.json`, and restored on resume.
+"""
+
+from __future__ import annotations
+
+import math
+
+
+def logistic(x: float, base: float, amplitude: float, rate: float, midpoint: float) -> float:
+    """base + amplitude / (1 + exp(−rate·(x − midpoint)))."""
+    return base + amplitude / (1.0 + math.exp(-rate * (x - midpoint)))
+
+
+class Curriculum:
+    """No schedule: the task's own command ranges are used."""
+
+    name = "none"
+
+    def __init__(self, cfg=None):
+        self.cfg = cfg
+        self.iteration = 0
+
+    def values(self) -> dict[str, float]:
+        return {}
+
+    def on_iteration_end(self, mean_reward: float) -> None:
+        self.iteration += 1
+
+    def state_dict(self) -> dict:
+        return {"name": self.name, "iteration": self.iteration, **self.values()}
+
+    def load_state_dict(self, state: dict) -> None:
+        if state.get("name", self.name) != self.name:
+            raise ValueError(f"curriculum state is for {state.get('name')!r}, this run uses {self.name!r}")
+        self.iteration = int(state.get("iteration", 0))
+
+
+class IterationSigmoid(Curriculum):
+    """V_x = base + amplitude / (1 + exp(−rate·(iteration − midpoint))) (paper eq. 2: 1.0, 1.5, 0.008, 500)."""
+
+    name = "iteration_sigmoid"
+
+    def values(self) -> dict[str, float]:
+        v = self.cfg.vx
+        return {"vx_mps": logistic(self.iteration, v.base, v.amplitude, v.rate, v.midpoint)}
+
+
+class RewardStep(Curriculum):
+    """reward_step += 1 whenever an iteration's mean total reward exceeds `threshold` (4.75);
+    V_x = 1.77 + 2.73 / (1 + exp(−0.01·(reward_step − 100))) (eq. 3);
+    turn window = base + min(cap, reward_step) = 1 + min(300, reward_step) control steps (eq. 4)."""
+
+    name = "reward_step"
+
+    def __init__(self, cfg):
+        super().__init__(cfg)
+        self.reward_step = 0
+
+    def on_iteration_end(self, mean_reward: float) -> None:
+        if mean_reward > float(self.cfg.threshold):
+            self.reward_step += 1
+        super().on_iteration_end(mean_reward)
+
+    def values(self) -> dict[str, float]:
+        v, w = self.cfg.vx, self.cfg.command_range
+        return {
+            "vx_mps": logistic(self.reward_step, v.base, v.amplitude, v.rate, v.midpoint),
+            "turn_window_steps": int(w.base + min(int(w.cap), self.reward_step)),
+        }
+
+    def state_dict(self) -> dict:
+        return {**super().state_dict(), "reward_step": self.reward_step}
+
+    def load_state_dict(self, state: dict) -> None:
+        super().load_state_dict(state)
+        self.reward_step = int(state.get("reward_step", 0))
+
+
+CURRICULA = {c.name: c for c in (Curriculum, IterationSigmoid, RewardStep)}
+
+
+def build_curriculum(cfg) -> Curriculum:
+    """From the `cfg.curriculum` node (`name` selects the schedule)."""
+    name = str(cfg.name)
+    if name not in CURRICULA:
+        raise ValueError(f"curriculum.name={name!r} is unknown; choose one of {sorted(CURRICULA)}")
+    return CURRICULA[name](cfg)

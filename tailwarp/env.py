@@ -1,0 +1,281 @@
+"""`TailwarpEnv`: N worlds on mujoco_warp seen by rsl_rl 5.5 as one `VecEnv`.
+
+One control step (`step`), all batched on `device`, no Python loop over worlds, no host sync
+except one number per step for the bad-world check and one per PPO iteration for the curriculum:
+    actions → q_des = q_nominal + action_scale·a (arm held at nominal if `robot.arm_locked`)
+    → events (impulse pulses) → physics substeps (one captured graph; MuJoCo position actuators
+    apply τ = clip(Kp (q_des − q) − Kd q̇, ±τ_max) at every substep) → derived state
+    → terminations → rewards → auto-reset of finished worlds → observations.
+
+The task is entirely config (`conf/task/<name>.yaml`, with per-stage overrides in `task.stages`):
+which commands, sections, start states, events, observation terms, reward terms and termination
+rules it uses. See docs/architecture.md for the public surface.
+"""
+
+from __future__ import annotations
+
+import math
+
+import torch
+from omegaconf import DictConfig, OmegaConf
+from rsl_rl.env import VecEnv
+from tensordict import TensorDict
+
+from tailwarp.curriculum import build_curriculum
+from tailwarp.managers import ObservationManager, RewardManager, TerminationManager
+from tailwarp.robots import build_robot
+from tailwarp.sim import BatchedSim, SimOptions
+from tailwarp.state import RobotState
+from tailwarp.tasks.commands import Commands
+from tailwarp.tasks.events import ImpulseEvent
+from tailwarp.tasks.feet import FootTimers
+from tailwarp.tasks.sections import Sections
+from tailwarp.tasks.start_states import StartStates
+
+
+def task_config_for_stage(task_cfg: DictConfig, stage: int) -> DictConfig:
+    """The task config with `task.stages.<stage>` merged over it (a new object; inputs untouched)."""
+    stages = task_cfg.get("stages") or {}
+    key = str(stage)
+    if key not in stages:
+        raise ValueError(f"task {task_cfg.name!r} has no stage {stage}; its stages are {sorted(stages)}")
+    base = OmegaConf.masked_copy(task_cfg, [k for k in task_cfg if k != "stages"])
+    return OmegaConf.merge(base, stages[key])
+
+
+def sim_options(sim_cfg) -> tuple[SimOptions, int]:
+    """Simulation options and the decimation (physics steps per control step) from `cfg.sim`."""
+    ratio = float(sim_cfg.control_dt) / float(sim_cfg.timestep)
+    substeps = int(round(ratio))
+    if substeps < 1 or abs(ratio - substeps) > 1e-6:
+        raise ValueError(
+            f"sim.control_dt={sim_cfg.control_dt} must be a whole multiple of sim.timestep={sim_cfg.timestep}"
+        )
+    options = SimOptions(
+        substeps=substeps,
+        nconmax=int(sim_cfg.nconmax),
+        njmax=int(sim_cfg.njmax),
+        max_bad_fraction=float(sim_cfg.get("max_bad_fraction", 0.05)),
+        max_abs_qvel=float(sim_cfg.get("max_abs_qvel", 1.0e3)),
+    )
+    return options, substeps
+
+
+class TailwarpEnv(VecEnv):
+    """See the module docstring. Shapes: N = `num_envs`, A = `num_actions`, nu = actuated joints."""
+
+    def __init__(self, cfg: DictConfig, num_envs: int | None = None, device: str | None = None, seed: int | None = None):
+        self.cfg = cfg
+        self.stage = int(cfg.stage.index)
+        self.task_cfg = task_config_for_stage(cfg.task, self.stage)
+        task = self.task_cfg
+        self.num_envs = int(num_envs if num_envs is not None else cfg.num_envs)
+        self.seed = int(seed if seed is not None else cfg.seed)
+        self.generator = None  # set after the device is known
+
+        # robot and simulation
+        self.robot = build_robot(cfg.robot, cfg.sim)
+        options, substeps = sim_options(cfg.sim)
+        self.sim = BatchedSim(self.robot.mjm, self.num_worlds_check(self.num_envs), device or cfg.device, options)
+        self.device = self.sim.device
+        self.dt = float(cfg.sim.control_dt)
+        self.decimation = substeps
+        self.generator = torch.Generator(device=self.device)
+        self.generator.manual_seed(self.seed)
+        self.max_episode_length = int(math.ceil(float(task.episode_length_s) / self.dt))
+        self.episode_length_buf = torch.zeros(self.num_envs, dtype=torch.long, device=self.device)
+
+        # actuated joints and actions
+        dev, n = self.device, self.num_envs
+        as_t = lambda a, dt=torch.float32: torch.tensor(a, dtype=dt, device=dev)  # noqa: E731
+        self.nominal_joint_pos = as_t(self.robot.nominal_joint_pos)
+        self.nominal_base_height = float(self.robot.nominal_base_height)
+        self.leg_ids = as_t(self.robot.leg_ids, torch.long)
+        self.arm_ids = as_t(self.robot.arm_ids, torch.long)
+        self.all_ids = torch.arange(self.nominal_joint_pos.shape[0], device=dev)
+        self.arm_locked = bool(cfg.robot.get("arm_locked", False)) and len(self.robot.arm_ids) > 0
+        self.action_ids = self.leg_ids if self.arm_locked else self.all_ids
+        self.num_actions = int(self.action_ids.shape[0])
+        self.action_scale = float(task.action.scale)
+        self.action_clip = float(task.action.clip)
+        nu = self.nominal_joint_pos.shape[0]
+        self.q_des = self.nominal_joint_pos.expand(n, nu).clone()
+        self.q_des_prev = self.q_des.clone()
+        self.foot_radius = float(self.robot.mjm.geom_size[self.robot.foot_geom_ids[0], 0])
+
+        # task components
+        self.state = RobotState(self.sim, self.robot, dev)
+        self.commands = Commands(n, dev, task.commands, self.dt, self.generator)
+        self.start = StartStates(task.start, self.robot, dev, self.generator)
+        self.feet = FootTimers(n, dev, self.dt)
+        self.sections = Sections(task.sections, self)
+        impulse_cfg = (task.get("events") or {}).get("impulse")
+        self.events = ImpulseEvent(impulse_cfg, self, self.generator) if impulse_cfg else None
+        self.joint_pos_hist = [self.q_des.clone(), self.q_des.clone()]
+        self.observations = ObservationManager(self, task.observations.groups, task.observations.get("noise"), self.generator)
+        self.rewards = RewardManager(self, task.rewards, self.sections.names)
+        self.terminations = TerminationManager(self, task.terminations)
+        self.curriculum = build_curriculum(cfg.curriculum)
+        self.num_steps_per_env = int(cfg.agent.num_steps_per_env)
+        self._apply_curriculum()
+
+        # bookkeeping for logs (tensors, read by rsl_rl once per iteration)
+        self._iter_steps = 0
+        self._iter_reward = torch.zeros((), device=dev)
+        self._iter_done = torch.zeros((), device=dev)
+        self._iter_term_sums = torch.zeros(len(self.rewards.terms), device=dev)
+        self._iter_causes = torch.zeros(len(self.terminations.names), device=dev)
+        self._iter_bad = torch.zeros((), device=dev)
+        self._iter_ep_len = torch.zeros((), device=dev)
+        self.total_bad_worlds = 0
+
+        self.reset_all()
+
+    @staticmethod
+    def num_worlds_check(n: int) -> int:
+        if n < 1:
+            raise ValueError(f"num_envs must be >= 1, got {n}")
+        return n
+
+    # ------------------------------------------------------------------ VecEnv
+    def get_observations(self) -> TensorDict:
+        obs = self.observations.compute()
+        return TensorDict(obs, batch_size=[self.num_envs], device=self.device)
+
+    def step(self, actions: torch.Tensor):
+        """`actions [N, A]` → `(obs, rewards [N], dones [N], extras)`; finished worlds are reset inside."""
+        a = actions.clamp(-self.action_clip, self.action_clip)
+        self.q_des_prev.copy_(self.q_des)
+        q_des = self.nominal_joint_pos.expand_as(self.q_des).clone()
+        q_des[:, self.action_ids] += self.action_scale * a
+        self.q_des.copy_(q_des)
+        self.sim.ctrl.copy_(self.q_des)
+        if self.events is not None:
+            self.events.apply(self.episode_length_buf)
+
+        self.sim.step()
+        self.state.update()
+        self.episode_length_buf += 1
+        self.feet.update(self.state.foot_contact)
+        self.commands.update(self.episode_length_buf)
+
+        bad = self.sim.bad_worlds()
+        self.sim.check_bad_fraction(bad)
+        terminated, time_outs, penalty, fired = self.terminations.compute()
+        # a bad world's numbers are garbage: no reward, ended as a failure (not a time-out)
+        terminated = terminated | bad
+        time_outs = time_outs & ~bad
+        reward = self.rewards.compute(self.sections.masks()) + penalty
+        reward = torch.where(bad, torch.zeros_like(reward), torch.nan_to_num(reward))
+        dones = terminated | time_outs
+
+        extras = {"time_outs": time_outs, "termination": {k: fired[:, i] for i, k in enumerate(self.terminations.names)}}
+        extras["final_state"] = self.state.snapshot()
+        extras["bad_worlds"] = bad
+        self._accumulate_logs(reward, dones, fired, bad)
+        self._reset(dones)
+        obs = self.get_observations()
+        self._roll_history()
+        extras["log"] = self._iteration_logs()
+        return obs, reward, dones, extras
+
+    # ------------------------------------------------------------------ resets
+    def reset_all(self, start: dict | None = None) -> TensorDict:
+        """Reset every world (optionally with a fixed drop `start={"height_m": [N], "angle_deg": [N]}`)."""
+        mask = torch.ones(self.num_envs, dtype=torch.bool, device=self.device)
+        self._reset(mask, start)
+        self.joint_pos_hist = [self.state.joint_pos.clone(), self.state.joint_pos.clone()]
+        return self.get_observations()
+
+    def _reset(self, mask: torch.Tensor, start: dict | None = None) -> None:
+        start = start or {}
+        qpos, qvel, yaw = self.start.sample(self.num_envs, start.get("height_m"), start.get("angle_deg"))
+        self.sim.reset_worlds(mask, qpos, qvel)
+        self.rewards.episode_sums.masked_fill_(mask[:, None], 0.0)
+        self.episode_length_buf.masked_fill_(mask, 0)
+        nominal = self.nominal_joint_pos.expand_as(self.q_des)
+        self.q_des.copy_(torch.where(mask[:, None], nominal, self.q_des))
+        self.q_des_prev.copy_(torch.where(mask[:, None], nominal, self.q_des_prev))
+        self.feet.reset(mask)
+        self.commands.resample(mask, yaw)
+        self.commands.update(self.episode_length_buf)
+        if self.events is not None:
+            self.events.reset(mask)
+        self.state.update()
+        for h in self.joint_pos_hist:
+            h.copy_(torch.where(mask[:, None], self.state.joint_pos, h))
+
+    def _roll_history(self) -> None:
+        self.joint_pos_hist[1].copy_(self.joint_pos_hist[0])
+        self.joint_pos_hist[0].copy_(self.state.joint_pos)
+
+    # ------------------------------------------------------------------ curriculum and logs
+    def _apply_curriculum(self) -> None:
+        values = self.curriculum.values()
+        if "vx_mps" in values:
+            self.commands.vx_override = float(values["vx_mps"])
+        if "turn_window_steps" in values:
+            self.commands.turn_window_steps = int(values["turn_window_steps"])
+
+    def _accumulate_logs(self, reward, dones, fired, bad) -> None:
+        self._iter_reward += reward.sum()
+        d = dones.float()
+        self._iter_done += d.sum()
+        self._iter_term_sums += (self.rewards.episode_sums * d[:, None]).sum(dim=0)
+        self._iter_causes += (fired.float() * d[:, None]).sum(dim=0)
+        self._iter_bad += bad.float().sum()
+        self._iter_ep_len += (self.episode_length_buf.float() * d).sum()
+        self._iter_steps += 1
+
+    def _iteration_logs(self) -> dict:
+        """Empty except on the last step of a PPO iteration, where it holds that iteration's means.
+
+        rsl_rl averages each key over the steps that carry it, so one entry per iteration is exact.
+        """
+        if self._iter_steps < self.num_steps_per_env:
+            return {}
+        mean_reward = (self._iter_reward / (self._iter_steps * self.num_envs)).item()
+        episodes = self._iter_done.clamp_min(1.0)
+        log = {f"Episode_Reward/{k}": self._iter_term_sums[i] / episodes for i, k in enumerate(self.rewards.names)}
+        log.update({f"Episode_Termination/{k}": self._iter_causes[i] / episodes for i, k in enumerate(self.terminations.names)})
+        log["Episode/length_s"] = self._iter_ep_len / episodes * self.dt
+        log["Train/mean_step_reward"] = torch.tensor(mean_reward)
+        bad = int(self._iter_bad.item())
+        self.total_bad_worlds += bad
+        log["Sim/bad_worlds"] = torch.tensor(float(bad))
+        self.curriculum.on_iteration_end(mean_reward)
+        self._apply_curriculum()
+        log.update({f"Curriculum/{k}": torch.tensor(float(v)) for k, v in self.curriculum.values().items()})
+        self._iter_steps = 0
+        for buf in (self._iter_reward, self._iter_done, self._iter_term_sums, self._iter_causes, self._iter_bad, self._iter_ep_len):
+            buf.zero_()
+        return log
+
+    # ------------------------------------------------------------------ public helpers
+    def observation_layout(self) -> dict:
+        """Which terms (and dims) make each observation group, and which joints the actions drive."""
+        names = self.robot.actuated_joint_names
+        return {
+            **{g: [list(x) for x in terms] for g, terms in self.observations.layout.items()},
+            "actions": [names[i] for i in self.action_ids.tolist()],
+        }
+
+    def curriculum_state(self) -> dict:
+        return self.curriculum.state_dict()
+
+    def load_curriculum_state(self, state: dict) -> None:
+        self.curriculum.load_state_dict(state)
+        self._apply_curriculum()
+
+    def set_iteration(self, iteration: int) -> None:
+        """Align the curriculum's iteration counter with the runner's (fresh runs: 0; resumes: the saved one)."""
+        self.curriculum.iteration = int(iteration)
+        self._apply_curriculum()
+
+    def close(self) -> None:
+        self.sim.close()
+
+
+def make_env(cfg: DictConfig, **overrides) -> TailwarpEnv:
+    """Build the env from the full composed config (`num_envs`, `device`, `seed` may be overridden)."""
+    return TailwarpEnv(cfg, **overrides)

@@ -1,0 +1,1 @@
+"""Task components: commands, sections, start states and events, chosen by `conf/task/*.yaml`."""

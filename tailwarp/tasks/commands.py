@@ -1,0 +1,83 @@
+"""Per-world commands: forward/lateral speed and a commanded heading that may jump once (a turn).
+
+`task.commands` config:
+- `kind`: `none` (aerial: zero speeds, heading = start yaw), `velocity` (balance: speeds sampled,
+  heading held at the start yaw), `heading_turn` (turn: as `velocity`, plus one heading jump).
+- `vx_mps`, `vy_mps`: `[lo, hi]` uniform ranges; a curriculum may replace V_x by its scheduled value.
+- `turn_angle_deg: [lo, hi]`: magnitude of the heading jump, sign drawn ±1 with equal odds
+  (the paper: "turn commands ranging from 0° to 135°", both directions).
+- `run_s`: time before the turn may be issued (the robot gets to speed first). `turn_window_steps`:
+  the turn is issued at control step round(run_s/dt) + U{0, …, window−1}. The stage-2 curriculum sets
+  the window ("command range" = 1 + min(300, reward_step), read as that many control steps).
+
+Speeds are in the commanded-heading frame (x along the commanded heading, y to its left), so after
+a turn command "V_x" means running along the new heading: the ideal path turns at once.
+"""
+
+from __future__ import annotations
+
+import torch
+
+KINDS = ("none", "velocity", "heading_turn")
+
+
+class Commands:
+    def __init__(self, num_envs: int, device, cfg, dt: float, generator: torch.Generator):
+        self.kind = str(cfg.kind)
+        if self.kind not in KINDS:
+            raise ValueError(f"task.commands.kind must be one of {KINDS}, got {self.kind!r}")
+        self.cfg = cfg
+        self.dt = dt
+        self.generator = generator
+        self.device = device
+        z = lambda: torch.zeros(num_envs, device=device)  # noqa: E731
+        self.vx, self.vy, self.heading = z(), z(), z()
+        self.heading0, self.turn_angle = z(), z()
+        self.turn_step = torch.full((num_envs,), -1, dtype=torch.long, device=device)
+        self.turned = torch.zeros(num_envs, dtype=torch.bool, device=device)
+        self.vx_override: float | None = None  # set by a curriculum
+        self.turn_window_steps = int(cfg.get("turn_window_steps", 1) or 1)
+
+    def _uniform(self, lo_hi, n: int) -> torch.Tensor:
+        lo, hi = (float(v) for v in lo_hi)
+        return lo + (hi - lo) * torch.rand(n, device=self.device, generator=self.generator)
+
+    def resample(self, mask: torch.Tensor, start_yaw: torch.Tensor) -> None:
+        """New commands for the worlds in `mask [N] bool` (values for all worlds are drawn, then blended)."""
+        n = mask.shape[0]
+        zero = torch.zeros(n, device=self.device)
+        if self.kind == "none":
+            vx, vy = zero, zero
+        else:
+            vx = self._uniform(self.cfg.vx_mps, n) if self.vx_override is None else zero + self.vx_override
+            vy = self._uniform(self.cfg.get("vy_mps", [0.0, 0.0]), n)
+        angle, step = zero, torch.full((n,), -1, dtype=torch.long, device=self.device)
+        if self.kind == "heading_turn":
+            sign = torch.where(torch.rand(n, device=self.device, generator=self.generator) < 0.5, -1.0, 1.0)
+            angle = sign * torch.deg2rad(self._uniform(self.cfg.turn_angle_deg, n))
+            first = int(round(float(self.cfg.run_s) / self.dt))
+            offset = torch.randint(0, max(1, self.turn_window_steps), (n,), device=self.device, generator=self.generator)
+            step = first + offset
+        self.vx.copy_(torch.where(mask, vx, self.vx))
+        self.vy.copy_(torch.where(mask, vy, self.vy))
+        self.heading0.copy_(torch.where(mask, start_yaw, self.heading0))
+        self.heading.copy_(torch.where(mask, start_yaw, self.heading))
+        self.turn_angle.copy_(torch.where(mask, angle, self.turn_angle))
+        self.turn_step.copy_(torch.where(mask, step, self.turn_step))
+        self.turned.copy_(self.turned & ~mask)
+
+    def set(self, vx=None, vy=None, turn_angle_rad=None, turn_step=None) -> None:
+        """Fix commands for every world (evaluation). Headings restart from the stored start yaw."""
+        for name, value in (("vx", vx), ("vy", vy), ("turn_angle", turn_angle_rad), ("turn_step", turn_step)):
+            if value is not None:
+                buf = getattr(self, name)
+                buf.copy_(torch.as_tensor(value, device=self.device).to(buf.dtype).expand_as(buf))
+        self.heading.copy_(self.heading0)
+        self.turned.zero_()
+
+    def update(self, episode_step: torch.Tensor) -> None:
+        """Issue the turn in worlds whose episode reached `turn_step` (call after each step and reset)."""
+        fire = (~self.turned) & (self.turn_step >= 0) & (episode_step >= self.turn_step)
+        self.heading.copy_(torch.where(fire, self.heading0 + self.turn_angle, self.heading))
+        self.turned |= fire
+

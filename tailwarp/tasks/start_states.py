@@ -1,0 +1,64 @@
+"""Start states of an episode: standing on the ground, or held still in the air (a drop).
+
+`task.start` config:
+- `kind: stand`: trunk at the robot's nominal height + `clearance_m`, upright, yaw U(yaw_deg),
+  joints at the nominal pose + U(±joint_noise_rad), at rest.
+- `kind: drop` (aerial): trunk height U(height_m), rotated by U(angle_deg) about the body axis
+  `axis` (`x`: a roll, the body's long axis, default; `y`: a pitch) with a random sign, then a yaw
+  U(yaw_deg) about world z; joints nominal; at rest (zero velocity), as the paper's drops.
+"""
+
+from __future__ import annotations
+
+import torch
+
+from tailwarp.math3d import quat_from_axis_angle, quat_mul, yaw_quat
+
+
+class StartStates:
+    def __init__(self, cfg, robot, device, generator: torch.Generator):
+        self.cfg = cfg
+        self.kind = str(cfg.kind)
+        if self.kind not in ("stand", "drop"):
+            raise ValueError(f"task.start.kind must be stand|drop, got {self.kind!r}")
+        self.device = device
+        self.generator = generator
+        self.qpos0 = torch.as_tensor(robot.mjm.qpos0, dtype=torch.float32, device=device)
+        self.qpos_adr = torch.as_tensor(robot.qpos_adr, dtype=torch.long, device=device)
+        self.nominal = torch.as_tensor(robot.nominal_joint_pos, dtype=torch.float32, device=device)
+        self.nominal_height = float(robot.nominal_base_height)
+        self.nv = robot.mjm.nv
+        axis = str(cfg.get("axis", "x"))
+        if axis not in ("x", "y"):
+            raise ValueError(f"task.start.axis must be x|y, got {axis!r}")
+        self.axis = torch.tensor([1.0, 0.0, 0.0] if axis == "x" else [0.0, 1.0, 0.0], device=device)
+
+    def _uniform(self, lo_hi, n: int) -> torch.Tensor:
+        lo, hi = (float(v) for v in lo_hi)
+        return lo + (hi - lo) * torch.rand(n, device=self.device, generator=self.generator)
+
+    def sample(self, n: int, height_m: torch.Tensor | None = None, angle_deg: torch.Tensor | None = None):
+        """→ `(qpos [n, nq], qvel [n, nv], yaw [n])`. `height_m`/`angle_deg` fix the drop (evaluation)."""
+        cfg = self.cfg
+        qpos = self.qpos0.expand(n, -1).clone()
+        yaw = torch.deg2rad(self._uniform(cfg.get("yaw_deg", [-180.0, 180.0]), n))
+        noise = float(cfg.get("joint_noise_rad", 0.0) or 0.0)
+        joints = self.nominal + noise * (2 * torch.rand(n, self.nominal.shape[0], device=self.device, generator=self.generator) - 1)
+        qpos[:, self.qpos_adr] = joints
+        quat = yaw_quat(yaw)
+        if self.kind == "stand":
+            qpos[:, 2] = self.nominal_height + float(cfg.get("clearance_m", 0.0))
+        else:
+            h = self._uniform(cfg.height_m, n) if height_m is None else torch.as_tensor(height_m, device=self.device).float()
+            if angle_deg is None:
+                sign = torch.where(torch.rand(n, device=self.device, generator=self.generator) < 0.5, -1.0, 1.0)
+                angle = sign * torch.deg2rad(self._uniform(cfg.angle_deg, n))
+            else:
+                angle = torch.deg2rad(torch.as_tensor(angle_deg, device=self.device).float())
+            tilt = quat_from_axis_angle(self.axis.expand(n, 3), angle)
+            quat = quat_mul(quat, tilt)  # tilt about the body axis, then yaw about world z
+            qpos[:, 2] = h
+        qpos[:, 3:7] = quat
+        qvel = torch.zeros(n, self.nv, device=self.device)
+        return qpos, qvel, yaw
+

@@ -1,0 +1,151 @@
+"""Reward terms: unscaled values `[N]`; the coefficient k (per section) comes from config.
+
+The total reward is r = r_pos · exp(reward_factor · r_neg) (paper eq. 1, after Ji et al.), with
+r_pos = Σ k_i f_i over the task's objective terms and r_neg = Σ k_j f_j over the general (Table I)
+and task constraint terms. Constraint terms below return the positive quantity (a squared norm);
+their coefficients are negative, as in the paper's tables.
+"""
+
+from __future__ import annotations
+
+import torch
+
+from tailwarp.math3d import heading_frame, wrap_to_pi
+from tailwarp.terms.registry import register
+
+
+def _joint_slice(env, joints: str) -> torch.Tensor:
+    """Indices into the actuated joints: `all`, `legs` or `arm`."""
+    if joints == "all":
+        return env.all_ids
+    if joints == "legs":
+        return env.leg_ids
+    if joints == "arm":
+        return env.arm_ids
+    raise ValueError(f"joints must be all|legs|arm, got {joints!r}")
+
+
+# ----------------------------------------------------------------------------- objective terms
+@register("reward")
+def lin_vel_tracking(env, scale: float = 1.0) -> torch.Tensor:
+    """exp(−scale·((Vx_cmd − Vx)² + (Vy_cmd − Vy)²)), velocities in the commanded-heading frame.
+
+    Turn/balance (Table II): scale 1. Aerial (Table III): scale 5 with a zero command.
+    """
+    v = heading_frame(env.state.base_lin_vel_w, env.commands.heading)
+    err = (env.commands.vx - v[:, 0]) ** 2 + (env.commands.vy - v[:, 1]) ** 2
+    return torch.exp(-scale * err)
+
+
+@register("reward")
+def heading_tracking(env, scale: float = 2.5) -> torch.Tensor:
+    """exp(−scale·angle(φ_x^cmd, φ_x)) (Table II): φ_x the body x axis, angle taken in the ground plane (yaw)."""
+    return torch.exp(-scale * wrap_to_pi(env.commands.heading - env.state.base_yaw).abs())
+
+
+@register("reward")
+def yaw_rate(env, form: str = "saturating", gain: float = 0.5, top: float = 3.0, offset: float = 12.0) -> torch.Tensor:
+    """Angular-velocity reward of Table II, w = ω_z (world) signed toward the commanded heading.
+
+    - `paper`: top − offset·exp(−gain·w) = 3 − 12 exp(−0.5 w). As written it is −9 at w = 0 and below
+      −9 when turning the wrong way: a negative objective inside r_pos·exp(·) flips the sign of every
+      constraint's effect, so it cannot work as written in the multiplicative total.
+    - `clipped`: max(0, paper form): positive, but flat (no gradient) below w = ln(4)/0.5 ≈ 2.8 rad/s.
+    - `saturating` (default): top·(1 − exp(−gain·max(w, 0))): 0 at rest, rises to the same ceiling 3
+      with the same rate 0.5, never negative.
+    """
+    direction = torch.sign(wrap_to_pi(env.commands.heading - env.state.base_yaw))
+    wz = (env.state.rot @ env.state.base_ang_vel_b.unsqueeze(-1))[:, 2, 0]
+    w = wz * direction
+    if form == "paper":
+        return top - offset * torch.exp(-gain * w)
+    if form == "clipped":
+        return (top - offset * torch.exp(-gain * w)).clamp_min(0.0)
+    if form == "saturating":
+        return top * (1.0 - torch.exp(-gain * w.clamp_min(0.0)))
+    raise ValueError(f"yaw_rate form must be paper|clipped|saturating, got {form!r}")
+
+
+@register("reward")
+def foot_air_time(env, max_phase_s: float = 0.25, floor_s: float = 0.2) -> torch.Tensor:
+    """Σ_feet max(T_s, T_a, 0.2) if max(T_s, T_a) < 0.25 else 0 (Table II, read literally).
+
+    T_s, T_a: how long the foot has been in its current stance / air phase. One of the two is 0
+    at any time, so the term pays 0.2–0.25 per foot whose phase is shorter than 0.25 s: it rewards
+    feet that keep stepping, and nothing for a foot planted (or in the air) longer than that.
+    """
+    phase = torch.maximum(env.feet.stance_time, env.feet.air_time)
+    per_foot = torch.where(phase < max_phase_s, phase.clamp_min(floor_s), torch.zeros_like(phase))
+    return per_foot.sum(dim=1)
+
+
+@register("reward")
+def upright(env, scale: float = 2.5) -> torch.Tensor:
+    """exp(−scale·angle(φ_z^world, φ_z^body)²) (Table III orientation: align the body z with world z)."""
+    return torch.exp(-scale * env.state.tilt_rad**2)
+
+
+@register("reward")
+def base_height(env, scale: float = 10.0) -> torch.Tensor:
+    """exp(−scale·|p_z^nominal − p_z|) (Table III), p_z^nominal the robot's nominal standing height."""
+    return torch.exp(-scale * (env.nominal_base_height - env.state.base_pos_w[:, 2]).abs())
+
+
+# ----------------------------------------------------------------------------- constraint terms
+@register("reward")
+def joint_pos_deviation(env, joints: str = "legs") -> torch.Tensor:
+    """‖p_t − p_nominal‖² (Table I r_p; `legs` by default since the arm has its own term r_arm)."""
+    ids = _joint_slice(env, joints)
+    return ((env.state.joint_pos - env.nominal_joint_pos)[:, ids] ** 2).sum(dim=1)
+
+
+@register("reward")
+def joint_vel_sq(env, joints: str = "all") -> torch.Tensor:
+    """‖ṗ_t‖² (Table I r_ṗ)."""
+    return (env.state.joint_vel[:, _joint_slice(env, joints)] ** 2).sum(dim=1)
+
+
+@register("reward")
+def torque_sq(env, joints: str = "all") -> torch.Tensor:
+    """‖τ‖² of the PD torques actually applied (after clipping) (Table I r_τ)."""
+    return (env.state.torque[:, _joint_slice(env, joints)] ** 2).sum(dim=1)
+
+
+@register("reward")
+def action_smoothness(env, joints: str = "all") -> torch.Tensor:
+    """‖q_t^des − q_{t−1}^des‖² (Table I r_s)."""
+    ids = _joint_slice(env, joints)
+    return ((env.q_des - env.q_des_prev)[:, ids] ** 2).sum(dim=1)
+
+
+@register("reward")
+def foot_clearance(env, height_m: float = 0.06, swing_only: bool = True) -> torch.Tensor:
+    """Σ_feet (foot p_z − p_z^thres)² (Tables II/III), foot height = sphere bottom above the floor.
+
+    The paper does not say which feet; `swing_only` (default for running) sums over feet not in
+    contact, so stance feet are not punished for touching the ground; aerial's ground section uses
+    all feet with a threshold of 0 (keep the feet down).
+    """
+    z = env.state.foot_pos_w[:, :, 2] - env.foot_radius
+    err = (z - height_m) ** 2
+    if swing_only:
+        err = err * (~env.state.foot_contact).float()
+    return err.sum(dim=1)
+
+
+@register("reward")
+def base_vertical_vel_sq(env) -> torch.Tensor:
+    """V_z² of the trunk in the world frame (Table II base stability)."""
+    return env.state.base_lin_vel_w[:, 2] ** 2
+
+
+@register("reward")
+def tilt_sq(env) -> torch.Tensor:
+    """angle(φ_z^world, φ_z^body)² (Table II orientation constraint)."""
+    return env.state.tilt_rad**2
+
+
+@register("reward")
+def arm_pos_deviation(env) -> torch.Tensor:
+    """‖p_t^arm − p_nominal^arm‖² (Tables II/III); identically 0 on the robot without an arm."""
+    return joint_pos_deviation(env, joints="arm")
