@@ -1,0 +1,44 @@
+# tailwarp's experiment config.  python -m tailwarp [mode=...] [task=...] [robot=...] [stage=...] [key=value ...]
+# Every key below is typed by tailwarp/config.py (TailwarpConfig) and validated before anything is built.
+defaults:
+  - tailwarp_schema                       # the typed schema, registered in Hydra's ConfigStore by tailwarp/config.py
+  - robot: widowx                         # none | widowx | viperx (conf/robot/)
+  - task: turn                            # turn | aerial | balance (conf/task/)
+  - stage: "1"                            # "1" | "2"; `stage=2` on the command line works (tailwarp quotes it for Hydra)
+  # The paper's curriculum for this task and stage. `optional`: aerial and balance have no stage 2, and
+  # tailwarp reports that as one clear line instead of Hydra's "Could not find 'curriculum/aerial_stage2'".
+  - optional curriculum: ${task}_stage${stage}
+  - agent: ppo                            # rsl_rl 5.5 train_cfg (conf/agent/ppo.yaml)
+  - sim: default                          # timestep, decimation, solver, contact sizes (conf/sim/)
+  - _self_
+  - experiment: null                      # named presets (conf/experiment/), e.g. experiment=paper_turn_stage1
+  - debug: null                           # tiny CPU settings (conf/debug/), e.g. debug=tiny
+  - override hydra/job_logging: none      # tailwarp prints its own progress; no Hydra log files
+
+mode: train            # train | eval | play | bench | describe | export | export_policy
+device: auto           # auto (cuda when a GPU is visible, else cpu) | cpu | cuda | cuda:N; torchrun: cuda:LOCAL_RANK
+num_envs: 4096         # parallel simulated worlds
+max_iterations: null   # PPO iterations a training run ends at (its total, also on resume); null = task.max_iterations
+seed: 0                # seeds torch, numpy, random and the env (+ rank under torchrun)
+run_root: runs         # run folders go to <run_root>/<task>/<robot>/stage<k>/<timestamp>-seed<s>/ (relative: to where you started)
+init_from: null        # null = the stage's default (stage 1: fresh; stage 2: newest finished stage-1 run of the
+                       # same task and robot); none = fresh; PATH = a run folder (its latest checkpoint) or a checkpoint file
+resume: false          # true = continue the newest run of this task/robot/stage in place; PATH = that run folder or checkpoint
+checkpoint: null       # eval / play / export_policy: null = newest finished run's latest checkpoint; PATH = a run folder or file
+out: null              # where export, export_policy and eval write (mode-specific default when null)
+
+hydra:
+  run:
+    dir: .             # single runs: Hydra writes nothing; the run folder is tailwarp's
+  output_subdir: null  # no .hydra/ folders (the run folder holds config.yaml and manifest.json)
+  job:
+    name: tailwarp
+    chdir: false
+  sweep:
+    # multirun: Hydra's record of the sweep (multirun.yaml) and tailwarp's summary.json of its jobs;
+    # each job's run folder still goes to <run_root>/<task>/<robot>/stage<k>/...
+    dir: ${run_root}/.multirun/${now:%Y-%m-%d_%H-%M-%S}
+    subdir: .
+  callbacks:
+    sweep_summary:
+      _target_: tailwarp.runner.SweepSummary   # prints which jobs of a multirun failed
