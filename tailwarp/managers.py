@@ -89,7 +89,7 @@ class RewardManager:
                 weights.append(k)
         self.terms = terms
         dev = env.device
-        self.weights = torch.tensor(weights, dtype=torch.float32, device=dev).T.contiguous()  # [S, T]
+        self.weights = torch.tensor(weights, dtype=torch.float32, device=dev).reshape(len(terms), len(self.sections)).T.contiguous()  # [S, T]
         self.objective = torch.tensor([t.group == "objective" for t in terms], device=dev)
         n = env.num_envs
         self.episode_sums = torch.zeros(n, len(terms), device=dev)
@@ -116,7 +116,8 @@ class RewardManager:
 
     def compute(self, section_masks: torch.Tensor) -> torch.Tensor:
         """`section_masks [N, S]` (one-hot rows) → total reward `[N]`. Per-term k·f go to episode sums."""
-        values = torch.stack([t.fn(self.env, **t.params) for t in self.terms], dim=1)  # [N, T]
+        n = section_masks.shape[0]
+        values = torch.stack([t.fn(self.env, **t.params) for t in self.terms], dim=1) if self.terms else section_masks.new_zeros(n, 0)
         weighted = values * (section_masks @ self.weights)
         self.last_values = weighted
         self.episode_sums += weighted

@@ -24,9 +24,9 @@ class RobotState:
         self.sim = sim
         n = sim.num_worlds
         self.num_worlds = n
-        self.qpos_adr = torch.as_tensor(robot.qpos_adr, dtype=torch.long, device=device)
-        self.dof_adr = torch.as_tensor(robot.dof_adr, dtype=torch.long, device=device)
-        self.foot_geom_ids = torch.as_tensor(robot.foot_geom_ids, dtype=torch.long, device=device)
+        self.qpos_adr = torch.tensor(robot.qpos_adr, dtype=torch.long, device=device)
+        self.dof_adr = torch.tensor(robot.dof_adr, dtype=torch.long, device=device)
+        self.foot_geom_ids = torch.tensor(robot.foot_geom_ids, dtype=torch.long, device=device)
         # geom id → foot index (0..3) or −1; the floor's id marks ground contacts.
         foot_of_geom = torch.full((robot.mjm.ngeom,), -1, dtype=torch.long, device=device)
         foot_of_geom[self.foot_geom_ids] = torch.arange(4, device=device)

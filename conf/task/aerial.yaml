@@ -6,6 +6,7 @@ defaults:
   - _self_
 
 name: aerial
+max_iterations: {"1": 1500}   # PPO iterations per stage when the top-level max_iterations is null; not in the paper; our budget
 episode_length_s: 3.0           # a 2.25 m drop lasts ~0.7 s; then >= 2 s to land and right itself
 action: {scale: 0.3, clip: 10.0}
 observations:
@@ -43,4 +44,4 @@ terminations:                   # penalty: the paper's "high negative reward" ha
   torque: {fn: constraint_exceeds, penalty: -20.0, params: {term: torque_sq, limit: 180.0, params: {joints: legs}}}
   joint_position: {fn: constraint_exceeds, penalty: -20.0, params: {term: joint_pos_deviation, limit: 5.0, params: {joints: legs}}}
 stages:
-  "1": {max_iterations: 1500}   # our budget
+  "1": {}

@@ -5,6 +5,7 @@ defaults:
   - _self_
 
 name: balance
+max_iterations: {"1": 3000}   # PPO iterations per stage when the top-level max_iterations is null; not in the paper; our budget
 episode_length_s: 10.0
 action: {scale: 0.3, clip: 10.0}
 observations:
@@ -41,4 +42,4 @@ terminations:
   body_contact: {fn: nonfoot_ground_contact}
   tilt: {fn: tilt_beyond, params: {max_deg: 75.0}}
 stages:
-  "1": {max_iterations: 3000}   # no stages in the paper; one stage, our budget
+  "1": {}   # no stages in the paper: one

@@ -5,6 +5,7 @@ defaults:
   - _self_
 
 name: turn
+max_iterations: {"1": 2000, "2": 3000}   # PPO iterations per stage when the top-level max_iterations is null; stage 1: paper (until iteration 2000); stage 2: not in the paper, our budget
 episode_length_s: 10.0          # stage 2: 1.5 s run-up + up to 6 s turn window + >= 2.5 s after the turn
 action:
   scale: 0.3                    # σ_a: q_des = q_nominal + 0.3·a (paper Method/Action)
@@ -44,10 +45,8 @@ terminations:
   tilt: {fn: tilt_beyond, params: {max_deg: 75.0}}         # our choice: a fall, not a lean into the turn
 stages:
   "1":                          # yaw adjustment in standstill: the heading command is given at t = 0
-    max_iterations: 2000        # paper: stage 1 runs until iteration 2000
     episode_length_s: 6.0
     sections: {kind: turn_command, force: run}   # stage 1 uses only the running-section coefficients
     commands: {run_s: 0.0, turn_window_steps: 1}
   "2":                          # run, then turn while running (reward-step curriculum)
-    max_iterations: 3000        # not given by the paper; our budget
     sections: {kind: turn_command, force: null}

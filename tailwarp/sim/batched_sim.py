@@ -24,6 +24,10 @@ if __import__("os").environ.get("TAILWARP_WARP_VERBOSE"):
     wp.config.quiet = False
 
 
+# Overflow bits that only say the solver stopped at its iteration cap: the state is still valid.
+_SOFT_LIMITS = int(mjw.OverflowType.ITERATIONS | mjw.OverflowType.LS_ITERATIONS)
+
+
 class SimulationError(RuntimeError):
     """Raised when the physics cannot go on (too many worlds went bad in one step)."""
 
@@ -71,6 +75,8 @@ class BatchedSim:
             self.m = mjw.put_model(mjm)
             if self._wp_device.is_cuda and not wp.is_conditional_graph_supported():
                 self.m.opt.graph_conditional = False  # needs CUDA >= 12.4; fixed iteration count otherwise
+            # reaching the solver's iteration caps is not an error (the step is still usable): no warning
+            self.m.opt.warn_overflow = int(self.m.opt.warn_overflow) & ~_SOFT_LIMITS
             self.d = mjw.make_data(mjm, nworld=self.num_worlds, nconmax=options.nconmax, njmax=options.njmax)
         self._make_views()
         self._reset_mask = torch.zeros(self.num_worlds, dtype=torch.bool, device=self.device)
@@ -145,7 +151,7 @@ class BatchedSim:
         """`[N] bool`: worlds with a non-finite or diverged state, or a contact/constraint overflow."""
         finite = torch.isfinite(self.qpos).all(dim=1) & torch.isfinite(self.qvel).all(dim=1)
         diverged = self.qvel.abs().amax(dim=1) > self.options.max_abs_qvel
-        return ~finite | diverged | (self.overflow != 0)
+        return ~finite | diverged | ((self.overflow & ~_SOFT_LIMITS) != 0)
 
     def check_bad_fraction(self, bad: torch.Tensor) -> None:
         """Raise `SimulationError` when more than `max_bad_fraction` of the worlds are bad.

@@ -23,9 +23,9 @@ class StartStates:
             raise ValueError(f"task.start.kind must be stand|drop, got {self.kind!r}")
         self.device = device
         self.generator = generator
-        self.qpos0 = torch.as_tensor(robot.mjm.qpos0, dtype=torch.float32, device=device)
-        self.qpos_adr = torch.as_tensor(robot.qpos_adr, dtype=torch.long, device=device)
-        self.nominal = torch.as_tensor(robot.nominal_joint_pos, dtype=torch.float32, device=device)
+        self.qpos0 = torch.tensor(robot.mjm.qpos0, dtype=torch.float32, device=device)
+        self.qpos_adr = torch.tensor(robot.qpos_adr, dtype=torch.long, device=device)
+        self.nominal = torch.tensor(robot.nominal_joint_pos, dtype=torch.float32, device=device)
         self.nominal_height = float(robot.nominal_base_height)
         self.nv = robot.mjm.nv
         axis = str(cfg.get("axis", "x"))

@@ -1,0 +1,181 @@
+"""The VecEnv contract and the simulation layer on the CPU (issue 3)."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+import torch
+from tensordict import TensorDict
+
+from envtools import compose_cfg, make_small_env
+from tailwarp.sim import SimulationError
+
+
+@pytest.fixture(scope="module")
+def env():
+    e = make_small_env("robot=widowx", "task=turn")
+    yield e
+    e.close()
+
+
+def rollout(env, steps: int, seed: int = 0, scale: float = 0.3):
+    g = torch.Generator().manual_seed(seed)
+    out = []
+    for _ in range(steps):
+        a = scale * torch.randn(env.num_envs, env.num_actions, generator=g)
+        obs, rew, done, extras = env.step(a)
+        out.append((env.sim.qpos.clone(), env.sim.qvel.clone(), rew.clone(), done.clone()))
+    return out
+
+
+def test_vecenv_contract(env):
+    obs = env.get_observations()
+    assert isinstance(obs, TensorDict)
+    assert set(obs.keys()) == {"policy", "critic"}
+    layout = env.observation_layout()
+    dim = sum(d for _, d in layout["policy"])
+    # 18 joints: p, ṗ (36) + w, v (6) + φ_x, φ_z (6) + 2 × history (36) + command (3)
+    assert dim == 18 + 18 + 3 + 3 + 6 + 36 + 3
+    assert obs["policy"].shape == (4, dim) and obs["policy"].dtype == torch.float32
+    assert obs["policy"].device == env.device == torch.device("cpu")
+    assert env.num_actions == 18 and len(layout["actions"]) == 18
+    obs, rew, done, extras = env.step(torch.zeros(4, env.num_actions))
+    assert rew.shape == (4,) and rew.dtype == torch.float32
+    assert done.shape == (4,) and done.dtype == torch.bool
+    assert extras["time_outs"].shape == (4,)
+    assert isinstance(extras["log"], dict)
+    assert env.episode_length_buf.shape == (4,) and env.max_episode_length == 300  # 6 s at 50 Hz (stage 1)
+
+
+def test_iteration_logs_every_term_once_per_iteration(env):
+    logs = [env.step(torch.zeros(4, env.num_actions))[3]["log"] for _ in range(env.num_steps_per_env)]
+    full = [l for l in logs if l]
+    assert len(full) == 1  # one entry per PPO iteration: rsl_rl's mean over steps is then exact
+    keys = set(full[0])
+    for name in env.rewards.names:
+        assert f"Episode_Reward/{name}" in keys
+    for name in env.terminations.names:
+        assert f"Episode_Termination/{name}" in keys
+    assert {"Curriculum/vx_mps", "Sim/bad_worlds", "Train/mean_step_reward"} <= keys
+
+
+def test_rsl_rl_runner_trains_two_iterations(env, tmp_path):
+    from rsl_rl.runners import OnPolicyRunner
+    from omegaconf import OmegaConf
+
+    cfg = OmegaConf.to_container(compose_cfg().agent, resolve=True)
+    cfg["num_steps_per_env"] = env.num_steps_per_env
+    cfg["actor"]["hidden_dims"] = cfg["critic"]["hidden_dims"] = [32, 32]
+    runner = OnPolicyRunner(env, cfg, log_dir=str(tmp_path), device="cpu")
+    runner.learn(2)
+    assert runner.current_learning_iteration == 1
+    assert (tmp_path / "model_1.pt").exists()
+
+
+def test_reset_of_one_world_leaves_others_bit_identical():
+    a = make_small_env("robot=none", "task=turn", "seed=3")
+    b = make_small_env("robot=none", "task=turn", "seed=3")
+    try:
+        rollout(a, 5, seed=1), rollout(b, 5, seed=1)
+        mask = torch.tensor([False, True, False, False])
+        b._reset(mask)
+        ra, rb = rollout(a, 10, seed=2), rollout(b, 10, seed=2)
+        for (qa, va, _, _), (qb, vb, _, _) in zip(ra, rb):
+            keep = ~mask
+            assert torch.equal(qa[keep], qb[keep]) and torch.equal(va[keep], vb[keep])
+        assert not torch.equal(ra[-1][0][1], rb[-1][0][1])  # the reset world did change
+    finally:
+        a.close(), b.close()
+
+
+def test_time_outs_only_at_the_time_limit():
+    env = make_small_env("robot=none", "task=turn", "task.stages.1.episode_length_s=0.1")  # 5 control steps
+    try:
+        env.episode_length_buf[:] = torch.tensor([0, 1, 2, 3])
+        seen = []
+        for _ in range(4):
+            _, _, done, extras = env.step(torch.zeros(4, env.num_actions))
+            seen.append(extras["time_outs"].clone())
+            assert torch.equal(done, extras["time_outs"])  # standing still: no failures
+        # world k reaches 5 steps after 5 − k steps
+        assert [s.tolist() for s in seen] == [
+            [False, False, False, False],
+            [False, False, False, True],
+            [False, False, True, False],
+            [False, True, False, False],
+        ]
+    finally:
+        env.close()
+
+
+def test_same_seed_same_rollout_other_seed_differs():
+    envs = [make_small_env("robot=none", "task=turn", f"seed={s}") for s in (7, 7, 8)]
+    try:
+        r = [rollout(e, 6, seed=0) for e in envs]
+        assert all(torch.equal(x[0], y[0]) and torch.equal(x[2], y[2]) for x, y in zip(r[0], r[1]))
+        assert not torch.equal(r[0][-1][0], r[2][-1][0])
+    finally:
+        for e in envs:
+            e.close()
+
+
+def test_nan_in_one_world_resets_only_that_world_and_is_logged(env):
+    for _ in range(2):
+        env.step(torch.zeros(4, env.num_actions))
+    before = env.total_bad_worlds
+    env.sim.qvel[2, 7] = float("nan")
+    _, rew, done, extras = env.step(torch.zeros(4, env.num_actions))
+    assert extras["bad_worlds"].tolist() == [False, False, True, False]
+    assert done[2] and not extras["time_outs"][2]
+    assert rew[2].item() == 0.0 and torch.isfinite(rew).all()
+    assert torch.isfinite(env.sim.qpos).all() and torch.isfinite(env.sim.qvel).all()
+    assert env.episode_length_buf[2].item() == 0
+    log = extras["log"]
+    while not log:  # finish the iteration: the bad world is counted in its log
+        log = env.step(torch.zeros(4, env.num_actions))[3]["log"]
+    assert log["Sim/bad_worlds"].item() == 1.0 and env.total_bad_worlds == before + 1
+
+
+def test_too_many_bad_worlds_is_a_clear_error(env):
+    env.sim.qpos[:, 2] = float("inf")
+    with pytest.raises(SimulationError, match="4 of 4 worlds"):
+        env.step(torch.zeros(4, env.num_actions))
+    env.reset_all()
+
+
+def test_pd_law_and_torque_clipping(env):
+    """τ = clip(Kp (q_des − q) − Kd q̇, ±τ_max), computed by MuJoCo's position actuators.
+
+    q_des itself is held inside each joint's range (the actuators' ctrlrange), so the law is checked
+    with the clamped target."""
+    robot, sim = env.robot, env.sim
+    env.reset_all()
+    q = sim.qpos[:, robot.qpos_adr].clone()
+    qd = torch.zeros_like(q)
+    qd[:, 0] = 2.0
+    sim.qvel[:, robot.dof_adr] = qd
+    target = q + torch.linspace(-0.05, 0.05, q.shape[1])
+    target[1, :] = q[1, :] + 10.0  # far away: every joint saturates
+    sim.ctrl.copy_(target)
+    sim.forward()
+    kp, kd, lim = (torch.tensor(x, dtype=torch.float32) for x in (robot.kp, robot.kd, robot.torque_limit))
+    lo, hi = (torch.tensor(robot.mjm.actuator_ctrlrange[:, i], dtype=torch.float32) for i in (0, 1))
+    raw = kp * (torch.minimum(torch.maximum(target, lo), hi) - q) - kd * qd
+    expected = torch.maximum(torch.minimum(raw, lim), -lim)
+    assert torch.allclose(sim.actuator_force, expected, atol=1e-4)
+    saturated = raw.abs() > lim
+    assert saturated[1].sum() >= 12  # world 1 asks for far more than the motors can give
+    assert torch.allclose(sim.actuator_force[1][saturated[1]], lim[saturated[1]])  # clipped at the limits
+    np.testing.assert_allclose(robot.kp[:12], 17.0), np.testing.assert_allclose(robot.kd[:12], 0.4)
+    env.reset_all()
+
+
+def test_locked_arm_variant_drives_only_the_legs():
+    env = make_small_env("robot=widowx", "task=balance", "robot.arm_locked=true")
+    try:
+        assert env.num_actions == 12 and env.observation_layout()["actions"][-1] == "HL_knee"
+        env.step(torch.ones(4, 12))
+        assert torch.equal(env.q_des[:, env.arm_ids], env.nominal_joint_pos[env.arm_ids].expand(4, -1))
+        assert env.robot.arm_mass_kg > 2.0  # same mass as the moving arm
+    finally:
+        env.close()

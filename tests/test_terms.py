@@ -1,0 +1,192 @@
+"""Reward, observation and termination terms against hand-built states (no simulator)."""
+
+from __future__ import annotations
+
+import math
+
+import pytest
+import torch
+from omegaconf import OmegaConf
+
+from envtools import fake_env
+from tailwarp.managers import RewardManager, TermConfigError, TerminationManager
+from tailwarp.terms import get_term
+
+GENERAL = OmegaConf.load(__import__("pathlib").Path(__file__).resolve().parents[1] / "conf/task/general_constraints/paper.yaml")
+
+
+def r(name, env, **p):
+    return get_term("reward", name)(env, **p)
+
+
+def test_general_constraint_terms_and_multiplicative_total_by_hand():
+    env = fake_env(n=2)
+    env.state.joint_pos[0, 0] = 0.5  # leg joint off nominal by 0.5
+    env.state.joint_pos[0, 14] = 2.0  # arm joint: not in r_p (legs only)
+    env.state.joint_vel[0, :] = 1.0  # ‖ṗ‖² = 18
+    env.state.torque[0, 1] = 3.0  # ‖τ‖² = 9
+    env.q_des[0, 2] = 0.2  # ‖Δq_des‖² = 0.04
+    assert r("joint_pos_deviation", env)[0].item() == pytest.approx(0.25)
+    assert r("joint_vel_sq", env)[0].item() == pytest.approx(18.0)
+    assert r("torque_sq", env)[0].item() == pytest.approx(9.0)
+    assert r("action_smoothness", env)[0].item() == pytest.approx(0.04)
+
+    cfg = OmegaConf.create({
+        "reward_factor": 0.02, "general": GENERAL,
+        "objective": {"lin_vel": {"fn": "lin_vel_tracking", "k": 2.0}},
+    })
+    mgr = RewardManager(env, cfg, ["run"])
+    total = mgr.compute(torch.ones(2, 1))
+    r_neg = -4.0 * 0.25 - 0.005 * 18.0 - 0.002 * 9.0 - 4.0 * 0.04
+    r_pos = 2.0 * 1.0  # zero velocity error → exp(0) = 1
+    assert total[0].item() == pytest.approx(r_pos * math.exp(0.02 * r_neg), rel=1e-6)
+    assert total[1].item() == pytest.approx(2.0)  # world 1 is at the nominal, at rest
+    assert mgr.names == ["joint_position", "joint_velocity", "torque", "smoothness", "lin_vel"]
+    assert mgr.episode_sums[0, 0].item() == pytest.approx(-1.0)  # k_p · 0.25 summed per episode
+
+
+def test_objective_terms_known_values():
+    env = fake_env(n=2)
+    env.commands.vx[:] = 3.0
+    env.state.base_lin_vel_w[:, 0] = torch.tensor([3.0, 2.0])
+    assert r("lin_vel_tracking", env).tolist() == pytest.approx([1.0, math.exp(-1.0)])
+    assert r("lin_vel_tracking", env, scale=5.0)[1].item() == pytest.approx(math.exp(-5.0))
+    # speeds are measured in the commanded-heading frame: heading 90° and velocity along world y
+    env.commands.heading[:] = math.pi / 2
+    env.state.base_lin_vel_w[:] = torch.tensor([0.0, 3.0, 0.0])
+    assert r("lin_vel_tracking", env)[0].item() == pytest.approx(1.0, abs=1e-6)
+
+    env = fake_env(n=2)
+    env.commands.heading[:] = torch.tensor([0.5, -3.0])
+    env.state.base_yaw[:] = torch.tensor([0.0, 3.0])  # wrapped error 2π − 6 ≈ 0.283
+    expect = [math.exp(-2.5 * 0.5), math.exp(-2.5 * (2 * math.pi - 6.0))]
+    assert r("heading_tracking", env).tolist() == pytest.approx(expect, rel=1e-5)
+
+    env.state.tilt_rad[:] = torch.tensor([0.0, 1.0])
+    assert r("upright", env).tolist() == pytest.approx([1.0, math.exp(-2.5)])
+    env.state.base_pos_w[:, 2] = torch.tensor([0.28, 0.18])
+    assert r("base_height", env).tolist() == pytest.approx([1.0, math.exp(-1.0)], rel=1e-5)
+
+
+def test_yaw_rate_forms():
+    env = fake_env(n=3)
+    env.commands.heading[:] = 1.0  # turning left is toward the command
+    env.state.base_ang_vel_b[:, 2] = torch.tensor([0.0, 4.0, -2.0])
+    paper = r("yaw_rate", env, form="paper")
+    assert paper.tolist() == pytest.approx([3 - 12.0, 3 - 12 * math.exp(-2.0), 3 - 12 * math.exp(1.0)], rel=1e-5)
+    assert r("yaw_rate", env, form="clipped").tolist() == pytest.approx([0.0, 3 - 12 * math.exp(-2.0), 0.0], rel=1e-5)
+    assert r("yaw_rate", env, form="saturating").tolist() == pytest.approx([0.0, 3 * (1 - math.exp(-2.0)), 0.0], rel=1e-5)
+    with pytest.raises(ValueError, match="form"):
+        r("yaw_rate", env, form="nope")
+
+
+def test_foot_air_time_literal_reading():
+    env = fake_env(n=1)
+    env.feet.stance_time[0] = torch.tensor([0.1, 0.22, 0.3, 0.0])
+    env.feet.air_time[0] = torch.tensor([0.0, 0.0, 0.0, 0.24])
+    # phases: 0.1 → 0.2 (floor), 0.22 → 0.22, 0.3 → 0 (too long), 0.24 → 0.24
+    assert r("foot_air_time", env).item() == pytest.approx(0.2 + 0.22 + 0.24)
+
+
+def test_constraint_terms_known_values():
+    env = fake_env(n=1)
+    env.state.foot_pos_w[0, :, 2] = torch.tensor([0.02, 0.10, 0.05, 0.02])  # sphere centres
+    env.state.foot_contact[0] = torch.tensor([True, False, False, True])
+    # swing feet 1, 2: bottoms at 0.08 and 0.03 against 0.06
+    assert r("foot_clearance", env, height_m=0.06).item() == pytest.approx(0.02**2 + 0.03**2)
+    all_feet = r("foot_clearance", env, height_m=0.0, swing_only=False).item()
+    assert all_feet == pytest.approx(0.08**2 + 0.03**2)
+    env.state.base_lin_vel_w[0, 2] = -0.5
+    assert r("base_vertical_vel_sq", env).item() == pytest.approx(0.25)
+    env.state.tilt_rad[0] = 0.3
+    assert r("tilt_sq", env).item() == pytest.approx(0.09)
+    env.state.joint_pos[0, 12:] = 0.1
+    assert r("arm_pos_deviation", env).item() == pytest.approx(6 * 0.01)
+    assert r("arm_pos_deviation", fake_env(n=1, nu=12, arm=False)).item() == 0.0
+
+
+def test_section_coefficients_run_and_turn():
+    """Table II: the orientation constraint counts in the run section only, yaw rate in turn only."""
+    env = fake_env(n=2)
+    env.state.tilt_rad[:] = 0.2
+    env.commands.heading[:] = 1.0
+    env.state.base_ang_vel_b[:, 2] = 2.0
+    cfg = OmegaConf.create({
+        "reward_factor": 0.02,
+        "objective": {"heading": {"fn": "heading_tracking", "k": {"run": 4.5, "turn": 4.5}},
+                      "yaw_rate": {"fn": "yaw_rate", "k": {"run": 0.0, "turn": 3.0}}},
+        "constraint": {"orientation": {"fn": "tilt_sq", "k": {"run": -100.0, "turn": 0.0}}},
+    })
+    mgr = RewardManager(env, cfg, ["run", "turn"])
+    masks = torch.tensor([[1.0, 0.0], [0.0, 1.0]])  # world 0 runs, world 1 turns
+    total = mgr.compute(masks)
+    head = 4.5 * math.exp(-2.5)
+    yaw = 3.0 * 3.0 * (1 - math.exp(-1.0))
+    assert total[0].item() == pytest.approx(head * math.exp(0.02 * -100 * 0.04), rel=1e-5)
+    assert total[1].item() == pytest.approx(head + yaw, rel=1e-5)
+
+
+def test_reward_config_errors_name_the_term():
+    env = fake_env()
+    bad = OmegaConf.create({"reward_factor": 0.02, "objective": {"lin_vel": {"fn": "lin_vel_tracking", "k": {"rnu": 1.0}}}})
+    with pytest.raises(TermConfigError, match=r"lin_vel.*rnu"):
+        RewardManager(env, bad, ["run", "turn"])
+    unknown = OmegaConf.create({"reward_factor": 0.02, "objective": {"x": {"fn": "no_such_term", "k": 1.0}}})
+    with pytest.raises(KeyError, match="no_such_term"):
+        RewardManager(env, unknown, ["run"])
+    off = OmegaConf.create({"reward_factor": 0.02, "objective": {"x": {"fn": "no_such_term", "k": None}}})
+    assert RewardManager(env, off, ["run"]).names == []  # a disabled term is never looked up or evaluated
+
+
+@pytest.mark.parametrize(
+    "rule, params, setter, inside, outside",
+    [
+        ("tilt_beyond", {"max_deg": 60.0}, lambda e, v: e.state.tilt_rad.fill_(math.radians(v)), 59.9, 60.1),
+        ("base_below", {"min_height_m": 0.12}, lambda e, v: e.state.base_pos_w[:, 2].fill_(v), 0.121, 0.119),
+        ("constraint_exceeds", {"term": "action_smoothness", "limit": 2.0}, lambda e, v: e.q_des[:, 0].fill_(math.sqrt(v)), 1.99, 2.01),
+        ("constraint_exceeds", {"term": "torque_sq", "limit": 180.0, "params": {"joints": "legs"}}, lambda e, v: e.state.torque[:, 0].fill_(math.sqrt(v)), 179.9, 180.1),
+        ("constraint_exceeds", {"term": "joint_pos_deviation", "limit": 5.0}, lambda e, v: e.state.joint_pos[:, 3].fill_(math.sqrt(v)), 4.99, 5.01),
+        ("episode_time_out", {}, lambda e, v: e.episode_length_buf.fill_(int(v)), 99, 100),
+    ],
+)
+def test_termination_fires_exactly_beyond_its_limit(rule, params, setter, inside, outside):
+    fn = get_term("termination", rule)
+    env = fake_env(n=1)
+    setter(env, inside)
+    assert not fn(env, **params).item()
+    setter(env, outside)
+    assert fn(env, **params).item()
+
+
+def test_nonfoot_contact_rule_and_manager_penalty_and_time_outs():
+    env = fake_env(n=3)
+    env.state.nonfoot_contact[:] = torch.tensor([False, True, False])
+    env.episode_length_buf[:] = torch.tensor([100, 100, 5])
+    cfg = OmegaConf.create({
+        "time_out": {"fn": "episode_time_out", "time_out": True},
+        "body_contact": {"fn": "nonfoot_ground_contact", "penalty": -20.0},
+        "tilt": None,
+    })
+    mgr = TerminationManager(env, cfg)
+    failed, time_outs, penalty, fired = mgr.compute()
+    assert mgr.names == ["time_out", "body_contact"]
+    assert failed.tolist() == [False, True, False]
+    assert time_outs.tolist() == [True, False, False]  # world 1 failed at the limit: a failure, not a time-out
+    assert penalty.tolist() == [0.0, -20.0, 0.0]
+
+
+def test_observation_terms_shapes_and_frames():
+    env = fake_env(n=2)
+    env.joint_pos_hist = [torch.ones(2, 18), 2 * torch.ones(2, 18)]
+    env.commands.vx[:] = 2.0
+    env.commands.heading[:] = 3.0
+    env.state.base_yaw[:] = -3.0
+    env.state.body_x_w = env.state.rot[:, :, 0]
+    env.state.body_z_w = env.state.rot[:, :, 2]
+    obs = lambda name: get_term("observation", name)(env)  # noqa: E731
+    assert obs("joint_pos_history").shape == (2, 36)
+    assert obs("joint_pos_history")[0, 20].item() == 2.0
+    assert obs("base_orientation")[0].tolist() == [1.0, 0.0, 0.0, 0.0, 0.0, 1.0]
+    cmd = obs("velocity_heading_command")
+    assert cmd[0, 0].item() == 2.0
+    assert cmd[0, 2].item() == pytest.approx(6.0 - 2 * math.pi, abs=1e-5)  # heading error wrapped
