@@ -118,3 +118,45 @@ def test_missing_checkpoint_names_the_path(tmp_path):
     cfg.checkpoint = str(tmp_path / "empty_run")
     with pytest.raises(FileNotFoundError, match="empty_run"):
         export_policy(cfg)
+
+
+# ------------------------------------------------------------------------------------------- video
+BOX_XML = """<mujoco><worldbody><light pos="0 0 3"/><geom type="plane" size="5 5 .1" rgba=".6 .6 .6 1"/>
+<body name="box" pos="0 0 .5"><freejoint/><geom type="box" size=".2 .1 .05" rgba="1 0 0 1"/></body>
+</worldbody></mujoco>"""
+
+
+def _box_qpos(n):
+    q = np.zeros((n, 7))
+    q[:, 0] = np.linspace(0.0, 2.0, n)  # slides along x: the tracking camera keeps it centred
+    q[:, 2] = 0.5
+    q[:, 3] = 1.0
+    return q
+
+
+def test_gl_backend_renders_here():
+    from tailwarp.eval.play import ensure_gl_backend
+
+    assert ensure_gl_backend() in ("egl", "osmesa", "glfw", "glx")
+
+
+@pytest.mark.parametrize("suffix", [".mp4", ".gif"])
+def test_video_decodes_with_expected_frame_count(tmp_path, suffix):
+    import imageio.v3 as iio
+    import mujoco
+
+    from tailwarp.eval.play import render_qpos, write_video
+
+    m = mujoco.MjModel.from_xml_string(BOX_XML)
+    frames = render_qpos(m, _box_qpos(12), track_body=1, width=160, height=128)
+    assert len(frames) == 12 and frames[0].shape == (128, 160, 3) and frames[0].dtype == np.uint8
+    # the red box is in the middle of every frame (camera tracking), not just the first
+    for f in (frames[0], frames[-1]):
+        red = (f[..., 0].astype(int) - f[..., 1].astype(int)) > 40
+        rows, cols = np.nonzero(red)
+        assert red.sum() > 100
+        assert abs(rows.mean() - 64) < 20 and abs(cols.mean() - 80) < 20
+    path = write_video(frames, tmp_path / f"v{suffix}", fps=50)
+    decoded = list(iio.imiter(path))
+    assert len(decoded) == 12
+    assert decoded[0].shape[:2] == (128, 160)

@@ -78,6 +78,15 @@ def _find_latest_run(cfg) -> Path:
     return Path(run)
 
 
+def _user_path(p: Path) -> Path:
+    """``~`` expanded; a relative path taken from where ``python -m tailwarp`` was started."""
+    try:
+        from tailwarp.config import resolve_path
+    except ImportError:  # pragma: no cover
+        return Path(p).expanduser()
+    return resolve_path(p)
+
+
 def resolve_checkpoints(cfg) -> list[Path]:
     """``cfg.checkpoint`` as a list of checkpoint files.
 
@@ -96,7 +105,7 @@ def resolve_checkpoints(cfg) -> list[Path]:
         items = [Path(str(spec))]
     out = []
     for p in items:
-        p = p.expanduser()
+        p = _user_path(p)
         if p.is_dir():
             out.append(newest_model_in(p))
         elif p.is_file():

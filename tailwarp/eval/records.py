@@ -106,3 +106,4 @@ class EvalRecord:
     balance: list[BalancePoint] = field(default_factory=list)
     training_region_Ns: tuple[float, float] = (50.0, 100.0)
     protocol: dict = field(default_factory=dict)  # the settings used (written into results.md)
+    outcome: dict = field(default_factory=dict)  # worlds, fell_worlds, diverged_worlds (results.md)

@@ -144,19 +144,26 @@ def results_markdown(records: list[EvalRecord]) -> str:
     md = [metrics_dict(r) for r in records]
     if task == "turn":
         speeds = sorted({k for m in md for k in m["speeds"]}, key=float)
-        lines += ["Push-out: largest distance of the path from the ideal one after the 135° command "
+        angle = records[0].protocol.get("turn_angle_deg", 135.0)
+        lines += [f"Push-out: largest distance of the path from the ideal one after the {angle:g}° command "
                   "(see docs/evaluation.md). Paper: 1.74 m without the arm, 1.2 m with it, at 4.5 m/s.", ""]
         head = "| checkpoint | robot | " + " | ".join(f"push-out {s} m/s (m)" for s in speeds)
-        head += " | paper at 4.5 m/s (m) | t90 at 4.5 (s) | heading error 2 s at 4.5 (°) |"
+        head += " | paper at 4.5 m/s (m) | t90 at 4.5 (s) | heading error 2 s at 4.5 (°) | fell (speed: time) |"
         lines += [head, "|" + "---|" * (head.count("|") - 1)]
         for r, m in zip(records, md):
             cells = [_num(m["speeds"].get(s, {}).get("pushout_max_m")) for s in speeds]
             at45 = m["speeds"].get("4.5", {})
             paper = PAPER["turn"]["pushout_max_m_4.5"].get(r.robot)
+            falls = ", ".join(f"{speed_key(tr.speed_mps)}: {tr.fell_at_s:.2f} s" for tr in r.turn
+                              if tr.fell_at_s is not None) or "none"
             lines.append(f"| {r.label} | {r.robot} | " + " | ".join(cells)
-                         + f" | {_num(paper)} | {_num(at45.get('t90_s'))} | {_num(at45.get('heading_err_2s_deg'), '{:.1f}')} |")
+                         + f" | {_num(paper)} | {_num(at45.get('t90_s'))} | {_num(at45.get('heading_err_2s_deg'), '{:.1f}')}"
+                         + f" | {falls} |")
     elif task == "aerial":
-        lines += ["Drops from {1.5, 1.75, 2.0, 2.25} m × {90, 105, 120}°. Max rotation: how far body z "
+        hs = sorted({tr.height_m for r in records for tr in r.aerial})
+        an = sorted({tr.angle_deg for r in records for tr in r.aerial})
+        lines += [f"Drops from {{{', '.join(f'{h:g}' for h in hs)}}} m × {{{', '.join(f'{a:g}' for a in an)}}}°. "
+                  "Max rotation: how far body z "
                   "turned toward world z in the first 0.5 s (max over the grid). Paper: 15°, 50°, 65° for "
                   "none, WidowX, ViperX; ViperX lands in every cell, the others in none.", ""]
         lines += ["| checkpoint | robot | max rotation 0–0.5 s (°) | paper (°) | success rate | paper |",
@@ -185,7 +192,12 @@ def results_markdown(records: list[EvalRecord]) -> str:
             lines.append(f"| {r.label} | {r.robot} | {len(m['grid'])} | {_num(m['survival_rate'], pct=True)} | "
                          f"{_num(PAPER['balance']['survival_rate'].get(r.robot), pct=True)} | "
                          f"{_num(m['survival_rate_in_training_region'], pct=True)} |")
-    lines += ["", "Checkpoints:", ""] + [f"- `{r.label}`: `{r.checkpoint}`" for r in records]
+    lines += ["", "Checkpoints:", ""]
+    for r in records:
+        o = r.outcome
+        extra = (f" — {o.get('fell_worlds', 0)} of {o.get('worlds', 0)} worlds fell, "
+                 f"{o.get('diverged_worlds', 0)} diverged (counted as falls)") if o else ""
+        lines.append(f"- `{r.label}`: `{r.checkpoint}`{extra}")
     proto = records[0].protocol
     if proto:
         lines += ["", "Protocol settings:", "", "```", json.dumps(_clean(proto), indent=1), "```"]

@@ -1,0 +1,200 @@
+"""``mode=eval``: run the task's protocol on one or several checkpoints and write the results.
+
+Output folder (``out``): ``cfg.out`` if given, else ``<run>/eval/`` of the (first) checkpoint, or
+``<run>/eval/compare/`` when several checkpoints are given. One checkpoint: ``metrics.json``, the
+CSVs, the figure and ``results.md`` all go into ``out``. Several: each checkpoint's ``metrics.json``
+and CSVs go into ``out/<label>/``; the figure (all checkpoints on it) and ``results.md`` (one row
+each) into ``out``. Labels are the robot names, made unique with the run folder where needed.
+"""
+
+from __future__ import annotations
+
+import copy
+import re
+import warnings
+from pathlib import Path
+
+import numpy as np
+import torch
+from omegaconf import OmegaConf, open_dict
+
+from .figures import write_figure
+from .policy import (build_actor, cfg_get, checkpoint_infos, checkpoint_robot, load_checkpoint, policy_fn,
+                     resolve_checkpoints, to_plain)
+from .protocols import PROTOCOLS, EvalSettings, eval_task_config
+from .records import EvalRecord
+from .results import write_csvs, write_metrics_json, write_results_md
+
+TASKS = ("turn", "aerial", "balance")
+
+
+def _conf_dir() -> Path:
+    try:
+        from tailwarp.config import CONF_DIR
+
+        return Path(CONF_DIR)
+    except ImportError:  # pragma: no cover
+        return Path(__file__).resolve().parents[2] / "conf"
+
+
+def _resolve_device(device: str) -> str:
+    try:
+        from tailwarp.config import resolve_device
+
+        return resolve_device(device)
+    except ImportError:  # pragma: no cover
+        return "cuda" if device == "auto" and torch.cuda.is_available() else ("cpu" if device == "auto" else device)
+
+
+def _task_name(cfg) -> str:
+    name = cfg_get(cfg, "task.name")
+    if name not in TASKS:
+        raise ValueError(f"task.name={name!r}: mode=eval runs the paper's protocols for turn, aerial or balance")
+    return str(name)
+
+
+def checkpoint_config(cfg, path: Path, ckpt: dict):
+    """The config to build the env for one checkpoint: the user's config (task, device, seed), with
+    the robot, sim and agent of the checkpoint's training run (``<run>/config.yaml``; without it the
+    robot named in the checkpoint's infos, from ``conf/robot/<name>.yaml``)."""
+    cfg = copy.deepcopy(cfg)
+    run_cfg_path = Path(path).parent / "config.yaml"
+    task = _task_name(cfg)
+    with open_dict(cfg):
+        if run_cfg_path.is_file():
+            run_cfg = OmegaConf.load(run_cfg_path)
+            for key in ("robot", "sim", "agent"):
+                if key in run_cfg and run_cfg[key] is not None:
+                    cfg[key] = run_cfg[key]
+            if cfg_get(run_cfg, "task.name") == task and "stage" in run_cfg:
+                cfg["stage"] = run_cfg["stage"]
+        else:
+            robot = checkpoint_robot(path, ckpt, None)
+            if robot is not None and robot != robot_label(cfg):
+                base = robot.removesuffix("-locked")
+                yaml = _conf_dir() / "robot" / f"{base}.yaml"
+                if not yaml.is_file():
+                    raise FileNotFoundError(f"checkpoint {path} is for robot {robot!r}, but {yaml} does not exist")
+                node = OmegaConf.load(yaml)
+                if robot.endswith("-locked"):
+                    node.arm_locked = True
+                cfg["robot"] = node
+    trained_task = checkpoint_infos(ckpt).get("task")
+    if trained_task not in (None, task):
+        warnings.warn(f"checkpoint {path} was trained on task {trained_task!r}; evaluating it on {task!r}")
+    return cfg
+
+
+def robot_label(cfg) -> str:
+    name = str(cfg_get(cfg, "robot.name", "?"))
+    return name + "-locked" if bool(cfg_get(cfg, "robot.arm_locked", False)) else name
+
+
+def _check_layout(path: Path, ckpt: dict, env) -> None:
+    expected = checkpoint_infos(ckpt).get("observation_layout")
+    if expected is None:
+        return
+    actual = to_plain(env.observation_layout())
+    norm = lambda d: {k: [list(x) if isinstance(x, (list, tuple)) else x for x in v] for k, v in d.items()}  # noqa: E731
+    if norm(expected) != norm(actual):
+        try:
+            from tailwarp.checkpoints import describe_layout_difference
+
+            diff = describe_layout_difference(expected, actual)
+        except ImportError:  # pragma: no cover
+            diff = f"checkpoint {expected} vs env {actual}"
+        raise ValueError(f"checkpoint {path} does not fit this env's observations/actions: {diff}")
+
+
+def _labels(robots: list[str], paths: list[Path]) -> list[str]:
+    labels = []
+    for r, p in zip(robots, paths):
+        label = r if robots.count(r) == 1 else f"{r}:{p.parent.name}/{p.stem}"
+        labels.append(label)
+    seen = {}
+    for i, lab in enumerate(labels):  # still equal (same run twice): number them
+        seen[lab] = seen.get(lab, 0) + 1
+        if labels.count(lab) > 1:
+            labels[i] = f"{lab}#{seen[lab]}"
+    return labels
+
+
+def _safe(label: str) -> str:
+    return re.sub(r"[^A-Za-z0-9_.-]+", "_", label)
+
+
+def _out_dir(cfg, paths: list[Path]) -> Path:
+    out = cfg_get(cfg, "out")
+    if out is not None:
+        try:
+            from tailwarp.config import resolve_path
+
+            return resolve_path(out)
+        except ImportError:  # pragma: no cover
+            return Path(out)
+    base = paths[0].parent / "eval"
+    return base / "compare" if len(paths) > 1 else base
+
+
+def evaluate_checkpoint(cfg, path: Path, settings: EvalSettings, device: str, label: str | None = None) -> EvalRecord:
+    """Build the env for one checkpoint, run the task's protocol, return its record."""
+    from tailwarp.env import make_env
+
+    task = _task_name(cfg)
+    ckpt = load_checkpoint(path)
+    ecfg = checkpoint_config(cfg, path, ckpt)
+    ecfg, disabled = eval_task_config(ecfg)
+    seed = int(cfg_get(cfg, "seed", 0))
+    torch.manual_seed(seed)
+    np.random.seed(seed)
+    env = make_env(ecfg, num_envs=settings.num_scenarios(task), device=device, seed=seed)
+    try:
+        _check_layout(path, ckpt, env)
+        actor, _ = build_actor(ckpt, ecfg, obs=env.get_observations().to("cpu"))
+        actor = actor.to(env.device)
+        attr, fn = PROTOCOLS[task]
+        items, info = fn(env, policy_fn(actor), getattr(settings, attr))
+    finally:
+        env.close()
+    robot = robot_label(ecfg)
+    rec = EvalRecord(task=task, robot=str(cfg_get(ecfg, "robot.name")), checkpoint=str(Path(path).resolve()),
+                     label=label or robot)
+    setattr(rec, task, items)
+    if task == "balance":
+        rec.training_region_Ns = tuple(float(v) for v in cfg_get(ecfg, "task.events.impulse.magnitude_Ns", (50.0, 100.0)))
+    rec.protocol = {"task": task, **settings.for_task(task), "control_dt_s": float(cfg_get(ecfg, "sim.control_dt", 0.0)),
+                    "seed": seed, "device": device, "terminations_disabled": disabled}
+    rec.outcome = info
+    if info.get("diverged_worlds"):
+        warnings.warn(f"{path}: the simulation of {info['diverged_worlds']} of {info['worlds']} worlds diverged; "
+                      "they count as failures")
+    return rec
+
+
+def run_eval(cfg, settings: EvalSettings | dict | None = None) -> Path:
+    """``mode=eval``. ``settings`` (or ``cfg.eval`` when the config has it) override the protocol
+    defaults, e.g. ``{"balance": {"grid_step_Ns": 25}}``. Returns the output folder."""
+    task = _task_name(cfg)
+    if settings is None:
+        settings = to_plain(cfg_get(cfg, "eval"))
+    if not isinstance(settings, EvalSettings):
+        settings = EvalSettings.from_mapping(settings)
+    paths = resolve_checkpoints(cfg)
+    device = _resolve_device(str(cfg_get(cfg, "device", "auto")))
+    out = _out_dir(cfg, paths)
+
+    records = []
+    for path in paths:
+        print(f"[eval] {task}: {path}")
+        records.append(evaluate_checkpoint(cfg, path, settings, device))
+    for rec, label in zip(records, _labels([r.label for r in records], paths)):
+        rec.label = label
+
+    for rec in records:
+        sub = out if len(records) == 1 else out / _safe(rec.label)
+        write_metrics_json(rec, sub)
+        write_csvs(rec, sub)
+    fig = write_figure(records, out)
+    md = write_results_md(records, out)
+    print(f"[eval] wrote {out} ({fig.name}, {md.name}, metrics.json per checkpoint)")
+    return out
