@@ -59,7 +59,7 @@ class BatchedSim:
 
     Views (all float32, on `self.device`, leading dim N = num_worlds):
     `qpos [N, nq]`, `qvel [N, nv]`, `ctrl [N, nu]`, `actuator_force [N, nu]`,
-    `xfrc_applied [N, nbody, 6]` (torque(3), force(3) in the world frame, as C MuJoCo),
+    `xfrc_applied [N, nbody, 6]` (force(3), torque(3) in the world frame, at the body COM, as C MuJoCo),
     `geom_xpos [N, ngeom, 3]`, `xpos [N, nbody, 3]`, `time [N]`.
     Contacts are one flat pool for all worlds: `contact_geom [C, 2]`, `contact_worldid [C]`,
     `contact_dist [C]`, of which the first `nacon[0]` are valid.

@@ -66,7 +66,7 @@ class ImpulseEvent:
         iw = torch.stack((c * ih[:, 0] - s * ih[:, 1], s * ih[:, 0] + c * ih[:, 1], ih[:, 2]), dim=1)
         self.force_w.copy_(torch.where(start[:, None], iw / (self.pulse_steps * self.env.dt), self.force_w))
         active = (episode_step >= self.next_step) & (episode_step < self.next_step + self.pulse_steps)
-        self.env.sim.xfrc_applied[:, self.trunk, 3:6] = torch.where(active[:, None], self.force_w, 0.0)
+        self.env.sim.xfrc_applied[:, self.trunk, 0:3] = torch.where(active[:, None], self.force_w, 0.0)
         done = episode_step == self.next_step + self.pulse_steps - 1
         n = episode_step.shape[0]
         self.next_step.copy_(torch.where(done, self.next_step + self.pulse_steps + self._interval_steps(n), self.next_step))

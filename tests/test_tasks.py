@@ -1,0 +1,180 @@
+"""The paper's tasks: curricula, impulses, start states, commands, short trainings (issue 5)."""
+
+from __future__ import annotations
+
+import math
+
+import mujoco
+import mujoco_warp as mjw
+import numpy as np
+import pytest
+import torch
+from omegaconf import OmegaConf
+
+from envtools import CONF_DIR, compose_cfg, make_small_env
+from tailwarp.curriculum import build_curriculum, logistic
+
+
+def curriculum(name):
+    return build_curriculum(OmegaConf.load(f"{CONF_DIR}/curriculum/{name}.yaml"))
+
+
+@pytest.mark.parametrize("it, vx", [(0, 1.0 + 1.5 / (1 + math.exp(4.0))), (500, 1.75), (2000, 1.0 + 1.5 / (1 + math.exp(-12.0)))])
+def test_iteration_sigmoid_schedule(it, vx):
+    c = curriculum("iteration_sigmoid")
+    for _ in range(it):
+        c.on_iteration_end(mean_reward=0.0)
+    assert c.iteration == it
+    assert c.values()["vx_mps"] == pytest.approx(vx)
+
+
+def test_reward_step_threshold_logic_and_schedules():
+    c = curriculum("reward_step")
+    assert c.values() == {"vx_mps": pytest.approx(1.77 + 2.73 / (1 + math.e)), "turn_window_steps": 1}
+    for r in (4.75, 4.0, 4.7500001, 5.0, 1.0):  # strictly above 4.75 counts
+        c.on_iteration_end(r)
+    assert c.reward_step == 2 and c.iteration == 5
+    c.reward_step = 100
+    assert c.values() == {"vx_mps": pytest.approx(1.77 + 2.73 / 2), "turn_window_steps": 101}
+    c.reward_step = 1000
+    assert c.values()["turn_window_steps"] == 301  # 1 + min(300, reward_step)
+    assert c.values()["vx_mps"] == pytest.approx(4.5, abs=1e-3)
+    state = c.state_dict()
+    d = curriculum("reward_step")
+    d.load_state_dict(state)
+    assert d.state_dict() == state
+    with pytest.raises(ValueError, match="iteration_sigmoid"):
+        curriculum("iteration_sigmoid").load_state_dict(state)
+    assert logistic(0, 1, 1, 1, 0) == 1.5
+
+
+def test_paper_curriculum_chosen_by_task_and_stage():
+    assert compose_cfg("task=turn", "stage=1").curriculum.name == "iteration_sigmoid"
+    assert compose_cfg("task=turn", "stage=2").curriculum.name == "reward_step"
+    assert compose_cfg("task=aerial").curriculum.name == "none"
+    assert compose_cfg("task=balance").curriculum.name == "none"
+
+
+def test_curriculum_drives_the_commands():
+    env = make_small_env("task=turn", "stage=2", "robot=none")
+    try:
+        env.curriculum.reward_step = 300
+        env._apply_curriculum()
+        env.reset_all()
+        assert env.commands.turn_window_steps == 301
+        assert torch.allclose(env.commands.vx, torch.full((4,), env.curriculum.values()["vx_mps"]))
+        first = round(1.5 / env.dt)
+        assert ((env.commands.turn_step >= first) & (env.commands.turn_step <= first + 300)).all()
+        assert (env.commands.turn_angle.abs() <= math.radians(135) + 1e-6).all()
+    finally:
+        env.close()
+
+
+def test_stage1_heading_command_is_given_at_the_start():
+    env = make_small_env("task=turn", "stage=1", "robot=none")
+    try:
+        assert env.commands.turned.all()  # heading command already issued at t = 0
+        assert torch.allclose(env.commands.heading - env.commands.heading0, env.commands.turn_angle)
+        assert env.sections.masks()[:, 0].eq(1).all()  # only the run section's coefficients
+    finally:
+        env.close()
+
+
+def test_impulse_changes_the_momentum_of_a_free_body_by_the_sampled_impulse():
+    """Robot `none` released in the air: Δ(linear momentum) − M g t equals the pulse integral within 2%."""
+    env = make_small_env("task=balance", "robot=none", "task.start.clearance_m=1.5", "task.events.impulse.duration_s=0.06")
+    try:
+        mjm = env.robot.mjm
+        mass = float(mjm.body_subtreemass[0])
+        impulse_h = torch.tensor([[60.0, 0.0, 0.0], [0.0, -80.0, 0.0], [0.0, 0.0, 100.0], [40.0, 40.0, -40.0]])
+        env.reset_all()
+        env.events.schedule_impulse(impulse_h, torch.full((4,), 1))
+        yaw = env.state.base_yaw.clone()
+
+        def momentum():
+            d = mujoco.MjData(mjm)
+            out = []
+            for w in range(4):
+                d.qpos[:] = env.sim.qpos[w].numpy()
+                d.qvel[:] = env.sim.qvel[w].numpy()
+                mujoco.mj_forward(mjm, d)
+                mujoco.mj_subtreeVel(mjm, d)
+                out.append(mass * d.subtree_linvel[0].copy())
+            return np.array(out)
+
+        zero = torch.zeros(4, env.num_actions)
+        env.step(zero)  # step 1 → the pulse starts at the next step (episode step 1)
+        p0, t0 = momentum(), env.sim.time.numpy().copy()
+        for _ in range(env.events.pulse_steps):
+            env.step(zero)
+        p1, t1 = momentum(), env.sim.time.numpy().copy()
+        gravity = mass * np.asarray(mjm.opt.gravity)[None, :] * (t1 - t0)[:, None]
+        measured = p1 - p0 - gravity
+        c, s = np.cos(yaw.numpy()), np.sin(yaw.numpy())
+        ih = impulse_h.numpy()
+        expected = np.stack((c * ih[:, 0] - s * ih[:, 1], s * ih[:, 0] + c * ih[:, 1], ih[:, 2]), axis=1)
+        err = np.linalg.norm(measured - expected, axis=1) / np.linalg.norm(expected, axis=1)
+        print("impulse relative errors:", err)
+        assert (err < 0.02).all()
+    finally:
+        env.close()
+
+
+def test_aerial_start_states_cover_the_configured_heights_and_angles():
+    cfg = compose_cfg("task=aerial", "robot=none")
+    from tailwarp.env import make_env
+
+    env = make_env(cfg, num_envs=4)
+    try:
+        qpos, _, _ = env.start.sample(4000)
+        h = qpos[:, 2]
+        assert h.min() >= 1.5 and h.max() <= 2.25
+        assert h.min() < 1.52 and h.max() > 2.23  # the whole range is reached
+        from tailwarp.math3d import quat_to_matrix
+
+        tilt = torch.rad2deg(torch.acos(quat_to_matrix(qpos[:, 3:7])[:, 2, 2].clamp(-1, 1)))
+        assert tilt.min() >= 90 - 1e-3 and tilt.max() <= 120 + 1e-3
+        assert tilt.min() < 91 and tilt.max() > 119
+        # rotated about the body's x axis: the body x axis stays horizontal
+        assert quat_to_matrix(qpos[:, 3:7])[:, 2, 0].abs().max() < 1e-5
+        fixed, _, _ = env.start.sample(2, height_m=torch.tensor([1.75, 2.0]), angle_deg=torch.tensor([105.0, 90.0]))
+        assert fixed[:, 2].tolist() == pytest.approx([1.75, 2.0])
+        assert env.observation_layout()["policy"][-1][0] == "joint_pos_history"  # no command observed
+    finally:
+        env.close()
+
+
+def test_aerial_sections_follow_trunk_height():
+    env = make_small_env("task=aerial", "robot=none")
+    try:
+        env.sim.qpos[:, 2] = torch.tensor([1.0, 0.41, 0.39, 0.2])
+        env.state.update()
+        assert env.sections.names == ["air", "ground"]
+        assert env.sections.masks()[:, 1].tolist() == [0.0, 0.0, 1.0, 1.0]
+    finally:
+        env.close()
+
+
+@pytest.mark.parametrize("task, stage", [("turn", 1), ("turn", 2), ("aerial", 1), ("balance", 1)])
+def test_short_training_of_each_task_logs_every_term(task, stage, tmp_path):
+    from rsl_rl.runners import OnPolicyRunner
+    from tensorboard.backend.event_processing.event_accumulator import EventAccumulator
+
+    cfg = compose_cfg(f"task={task}", f"stage={stage}", "robot=widowx")
+    env = make_small_env(f"task={task}", f"stage={stage}", "robot=widowx")
+    try:
+        train = OmegaConf.to_container(cfg.agent, resolve=True)
+        train["num_steps_per_env"] = env.num_steps_per_env
+        train["actor"]["hidden_dims"] = train["critic"]["hidden_dims"] = [32]
+        OnPolicyRunner(env, train, log_dir=str(tmp_path), device="cpu").learn(2)
+        events = EventAccumulator(str(tmp_path))
+        events.Reload()
+        tags = set(events.Tags()["scalars"])
+        for name in env.rewards.names:
+            assert f"Episode_Reward/{name}" in tags
+        for name in env.terminations.names:
+            assert f"Episode_Termination/{name}" in tags
+        expected_terms = {"turn": "heading", "aerial": "orientation", "balance": "lin_vel"}[task]
+        assert expected_terms in env.rewards.names
+    finally:
+        env.close()
