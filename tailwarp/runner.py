@@ -499,6 +499,7 @@ def train(cfg: DictConfig, env_factory: Callable[[DictConfig], Any] | None = Non
                 _add_timing(manifest, time.monotonic() - t0, runner.iterations_done - start, env, train_cfg, dist)
                 write_manifest(run_dir, manifest)
             raise
+        progress.close()
         if main:
             runner.save_checkpoint(runner.iterations_done)
             manifest.update(status="finished", finished=True, error=None,

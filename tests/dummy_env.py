@@ -34,7 +34,7 @@ def _get(cfg, dotted: str, default=None):
 
 
 class DummyEnv(VecEnv):
-    def __init__(self, cfg) -> None:
+    def __init__(self, cfg, extra_policy_obs: int = 0, fail_at_step: int | None = None) -> None:
         self.cfg = cfg
         self.num_envs = int(_get(cfg, "num_envs", 4))
         self.device = str(_get(cfg, "device", "cpu"))
@@ -43,7 +43,8 @@ class DummyEnv(VecEnv):
         self.num_actions = len(self.joint_names)
         self.max_episode_length = 20
         self.steps_per_iteration = int(_get(cfg, "agent.num_steps_per_env", 24))
-        self.extra_policy_obs = int(_get(cfg, "dummy_extra_obs", 0) or 0)
+        self.extra_policy_obs = int(extra_policy_obs)  # a different observation layout (handoff tests)
+        self.fail_at_step = fail_at_step  # raise inside step() (error-path tests)
         n, a = self.num_envs, self.num_actions
         self._gen = torch.Generator(device="cpu").manual_seed(int(_get(cfg, "seed", 0)))
         self.state = torch.zeros(n, a, device=self.device)
@@ -99,6 +100,8 @@ class DummyEnv(VecEnv):
         return TensorDict({"policy": policy, "critic": critic}, batch_size=[self.num_envs], device=self.device)
 
     def step(self, actions: torch.Tensor):
+        if self.fail_at_step is not None and self.step_count >= self.fail_at_step:
+            raise RuntimeError("dummy env failure")
         self.state.mul_(0.8).add_(0.2 * actions.clamp(-1, 1))
         err = ((self.state - self.target) ** 2).mean(dim=1)
         rewards = torch.exp(-4.0 * err)
@@ -113,5 +116,5 @@ class DummyEnv(VecEnv):
         return self.get_observations(), rewards, dones, extras
 
 
-def make_env(cfg) -> DummyEnv:
-    return DummyEnv(cfg)
+def make_env(cfg, **kwargs) -> DummyEnv:
+    return DummyEnv(cfg, **kwargs)

@@ -1,0 +1,239 @@
+"""The training runner on a simulator-free env (tests/dummy_env.py): run folders, manifest, resume,
+stage handoff, layout checks, seeding, progress output, cleanup."""
+
+from __future__ import annotations
+
+import functools
+import json
+import re
+from pathlib import Path
+
+import pytest
+import torch
+from conftest import compose
+
+import dummy_env
+from tailwarp.checkpoints import CheckpointError, list_checkpoints, load_checkpoint
+from tailwarp.runner import (
+    SweepSummary,
+    TrainError,
+    find_latest_run,
+    load_policy_checkpoint,
+    make_policy_runner,
+    resolve_checkpoint,
+    run_checkpoint,
+    train,
+)
+
+TINY = ["debug=tiny", "agent.num_steps_per_env=8", "agent.save_interval=2", "num_envs=8",
+        "agent.actor.hidden_dims=[32,32]", "agent.critic.hidden_dims=[32,32]"]  # small nets: fast on 2 CPU cores
+
+
+def _train(tmp_path: Path, *overrides: str, env_factory=dummy_env.make_env) -> Path:
+    cfg = compose(*TINY, f"run_root={tmp_path}", *overrides)
+    return train(cfg, env_factory=env_factory)
+
+
+def _names(run: Path) -> list[str]:
+    return [p.name for _, p in list_checkpoints(run)]
+
+
+def _manifest(run: Path) -> dict:
+    return json.loads((run / "manifest.json").read_text())
+
+
+def test_run_folder(tmp_path):
+    run = _train(tmp_path, "max_iterations=3", "seed=7")
+    assert run.parent == tmp_path / "turn" / "widowx" / "stage1"
+    assert re.fullmatch(r"\d{8}-\d{6}-seed7", run.name)
+    assert _names(run) == ["model_0.pt", "model_2.pt", "model_3.pt"]
+    assert list(run.glob("events.out.tfevents.*")), "TensorBoard logs"
+    m = _manifest(run)
+    assert (m["task"], m["robot"], m["stage"], m["seed"]) == ("turn", "widowx", 1, 7)
+    assert m["finished"] is True and m["status"] == "finished"
+    assert (m["iterations_done"], m["max_iterations"], m["checkpoint"]) == (3, 3, "model_3.pt")
+    assert m["init_from"] is None
+    assert m["curriculum_state"] == {"iteration": 3, "vx": pytest.approx(dummy_env.INSTANCES[-1]._vx()), "env_steps": 24}
+    assert m["packages"]["torch"] == torch.__version__.split("+")[0] or m["packages"]["torch"].startswith(torch.__version__.split("+")[0])
+    assert m["packages"]["rsl-rl-lib"] == "5.5.1"
+    assert "commit" in m["git"] and m["timing"]["train_seconds"] > 0 and m["timing"]["env_steps"] == 3 * 8 * 8
+    assert m["observation_layout"]["actions"][-1] == "arm_wrist_rotate"
+    assert m["choices"]["robot"] == "widowx" and m["choices"]["stage"] == "1"
+    # the resolved config: device, seed and max_iterations filled in
+    from omegaconf import OmegaConf
+
+    saved = OmegaConf.load(run / "config.yaml")
+    assert (saved.device, saved.seed, saved.max_iterations, saved.num_envs) == ("cpu", 7, 3, 8)
+    assert saved.run_root == str(tmp_path)
+    # checkpoints: rsl_rl's keys, iter = iterations done, plain infos, readable with weights_only=True
+    ck = load_checkpoint(run / "model_3.pt")
+    assert {"actor_state_dict", "critic_state_dict", "optimizer_state_dict", "iter", "infos"} <= set(ck)
+    assert ck["iter"] == 3 and ck["infos"]["iterations_done"] == 3
+    assert ck["infos"]["curriculum_state"] == m["curriculum_state"]
+    assert ck["infos"]["observation_layout"] == m["observation_layout"]
+    assert "obs_normalizer._mean" in ck["actor_state_dict"]
+    assert dummy_env.INSTANCES[-1].closed
+
+
+def test_progress_is_one_line_per_iteration_not_a_wall_of_text(tmp_path, capsys):
+    _train(tmp_path, "max_iterations=3")
+    out = capsys.readouterr().out
+    lines = [ln for ln in out.splitlines() if " it " in ln]
+    assert len(lines) == 3, out
+    assert re.search(r"it 3/3\s+[\d,]+ steps/s\s+reward\s+\S+\s+ep len\s+\S+\s+ETA \d+:\d\d:\d\d", lines[-1]), lines[-1]
+    for noise in ("Learning iteration", "Actor Model", "Resolved observation sets", "Storing git diff", "####"):
+        assert noise not in out
+
+
+def test_resume_3_plus_2_equals_5(tmp_path):
+    """rsl_rl's resume pitfall (it re-runs the saved iteration) is handled: same iteration count,
+    checkpoint names, curriculum state and optimizer progress as one run of 5."""
+    one_go = _train(tmp_path / "a", "max_iterations=5")
+    part = _train(tmp_path / "b", "max_iterations=3")
+    assert _names(part) == ["model_0.pt", "model_2.pt", "model_3.pt"]
+    resumed = _train(tmp_path / "b", f"resume={part}", "max_iterations=5")
+    assert resumed == part
+    assert _names(resumed) == _names(one_go) == ["model_0.pt", "model_2.pt", "model_4.pt", "model_5.pt"]
+    ma, mb = _manifest(one_go), _manifest(resumed)
+    assert mb["iterations_done"] == ma["iterations_done"] == 5 and mb["finished"]
+    assert mb["curriculum_state"] == ma["curriculum_state"]
+    assert [r["at_iteration"] for r in mb["resumes"]] == [3]
+    a, b = load_checkpoint(one_go / "model_5.pt"), load_checkpoint(resumed / "model_5.pt")
+    assert a["iter"] == b["iter"] == 5 and a["infos"]["curriculum_state"] == b["infos"]["curriculum_state"]
+    # the optimizer continued (Adam's step counts add up over both parts)
+    step = lambda ck: int(ck["optimizer_state_dict"]["state"][0]["step"])  # noqa: E731
+    assert step(a) == step(b) == 5 * 5 * 2  # iterations x epochs x mini-batches
+    # TensorBoard continued in the same folder
+    assert len(list(resumed.glob("events.out.tfevents.*"))) == 2
+
+
+def test_resume_true_continues_the_newest_run_in_place(tmp_path):
+    first = _train(tmp_path, "max_iterations=2")
+    again = _train(tmp_path, "resume=true", "max_iterations=3")
+    assert again == first and _manifest(first)["iterations_done"] == 3
+    with pytest.raises(TrainError, match=r"already has 3 iterations.*max_iterations=N with N > 3"):
+        _train(tmp_path, "resume=true", "max_iterations=3")
+    with pytest.raises(TrainError, match=r"that run is task=turn robot=widowx stage=1; add robot=widowx"):
+        _train(tmp_path, "robot=none", f"resume={first}", "max_iterations=9")
+    with pytest.raises(TrainError, match=r"resume=true continues the newest run in .*aerial/widowx/stage1"):
+        _train(tmp_path, "task=aerial", "resume=true")
+
+
+def test_stage_2_starts_from_the_newest_finished_stage_1_run(tmp_path):
+    _train(tmp_path, "max_iterations=2", "seed=1")
+    newest = _train(tmp_path, "max_iterations=3", "seed=2")
+    # a newer stage-1 run that did not finish is not a starting point
+    with pytest.raises(RuntimeError, match="dummy env failure"):
+        _train(tmp_path, "max_iterations=3", "seed=3",
+               env_factory=functools.partial(dummy_env.make_env, fail_at_step=12))
+    assert _manifest(find_latest_run(tmp_path, "turn", "widowx", 1, finished=False))["status"] == "failed"
+
+    stage2 = _train(tmp_path, "stage=2", "max_iterations=2")
+    assert stage2.parent == tmp_path / "turn" / "widowx" / "stage2"
+    m = _manifest(stage2)
+    assert m["init_from"]["checkpoint"] == str(newest / "model_3.pt")
+    assert m["init_from"]["iterations"] == 3 and m["init_from"]["stage"] == 1
+    s1, s2 = load_checkpoint(newest / "model_3.pt"), load_checkpoint(stage2 / "model_0.pt")
+    for key in ("actor_state_dict", "critic_state_dict"):  # networks and their normalizers
+        assert s1[key].keys() == s2[key].keys()
+        for name in s1[key]:
+            assert torch.equal(s1[key][name], s2[key][name]), (key, name)
+    assert s2["iter"] == 0 and s2["optimizer_state_dict"]["state"] == {}  # iteration and optimizer fresh
+    assert m["iterations_done"] == 2 and _names(stage2) == ["model_0.pt", "model_2.pt"]
+
+
+def test_stage_2_without_a_stage_1_run_says_what_it_looked_for(tmp_path):
+    n_envs = len(dummy_env.INSTANCES)
+    with pytest.raises(TrainError) as e:
+        _train(tmp_path, "stage=2")
+    msg = str(e.value)
+    assert "newest finished stage-1 run of task=turn robot=widowx" in msg
+    assert str(tmp_path / "turn" / "widowx" / "stage1") in msg and "init_from=PATH" in msg
+    assert len(dummy_env.INSTANCES) == n_envs  # failed before building the env
+
+
+def test_layout_mismatch_is_refused_with_what_differs(tmp_path):
+    _train(tmp_path, "max_iterations=2")
+    with pytest.raises(TrainError) as e:
+        _train(tmp_path, "stage=2", env_factory=functools.partial(dummy_env.make_env, extra_policy_obs=5))
+    assert "layouts differ" in str(e.value) and "policy: env only extra[5]" in str(e.value)
+    assert dummy_env.INSTANCES[-1].closed
+    # a legs-only robot from an arm robot's checkpoint: the actions differ
+    src = run_checkpoint(find_latest_run(tmp_path, "turn", "widowx", 1))
+    with pytest.raises(TrainError) as e:
+        _train(tmp_path, "robot=none", f"init_from={src}")
+    assert "actions: checkpoint only arm_waist" in str(e.value)
+
+
+def test_init_from_a_checkpoint_with_pickled_objects_is_refused_before_anything_runs(tmp_path):
+    marker = tmp_path / "PWNED"
+
+    class Payload:
+        def __reduce__(self):
+            return (open, (str(marker), "w"))
+
+    torch.save({"actor_state_dict": {}, "critic_state_dict": {}, "iter": 1, "infos": {"x": Payload()}},
+               tmp_path / "evil.pt")
+    n_envs = len(dummy_env.INSTANCES)
+    with pytest.raises(CheckpointError, match="refused"):
+        _train(tmp_path, f"init_from={tmp_path / 'evil.pt'}")
+    assert not marker.exists() and len(dummy_env.INSTANCES) == n_envs
+
+
+def test_seeding(tmp_path):
+    def weights(run):
+        return load_checkpoint(run / "model_1.pt")["actor_state_dict"]["mlp.0.weight"]
+
+    a = _train(tmp_path / "a", "max_iterations=1", "seed=3")
+    b = _train(tmp_path / "b", "max_iterations=1", "seed=3")
+    c = _train(tmp_path / "c", "max_iterations=1", "seed=4")
+    assert torch.equal(weights(a), weights(b))
+    assert not torch.equal(weights(a), weights(c))
+
+
+def test_a_failing_run_is_marked_and_its_env_released(tmp_path):
+    with pytest.raises(RuntimeError, match="dummy env failure") as e:
+        _train(tmp_path, "max_iterations=3", env_factory=functools.partial(dummy_env.make_env, fail_at_step=10))
+    env = dummy_env.INSTANCES[-1]
+    assert env.closed
+    run = Path(e.value.tailwarp_run_dir)
+    m = _manifest(run)
+    assert (m["finished"], m["status"]) == (False, "failed") and "dummy env failure" in m["error"]
+    assert find_latest_run(tmp_path, "turn", "widowx", 1, finished=True) is None
+
+
+def test_policy_helpers_for_eval(tmp_path):
+    run = _train(tmp_path, "max_iterations=2")
+    cfg = compose(*TINY, f"run_root={tmp_path}")
+    assert find_latest_run(tmp_path, "turn", "widowx", 1) == run
+    assert resolve_checkpoint(cfg) == run / "model_2.pt"
+    assert resolve_checkpoint(compose(*TINY, f"checkpoint={run}")) == run / "model_2.pt"
+    ck = load_policy_checkpoint(run)
+    assert ck["infos"]["path"] == str(run / "model_2.pt")
+    env = dummy_env.make_env(cfg)
+    runner, data = make_policy_runner(cfg, env)
+    policy = runner.get_inference_policy("cpu")
+    actions = policy(env.get_observations())
+    assert actions.shape == (env.num_envs, env.num_actions)
+    assert torch.equal(runner.alg._raw_actor.state_dict()["mlp.0.weight"], data["actor_state_dict"]["mlp.0.weight"])
+    with pytest.raises(TrainError, match="found none"):
+        resolve_checkpoint(compose(*TINY, f"run_root={tmp_path}", "robot=none"))
+
+
+def test_sweep_summary_reports_failed_jobs(tmp_path, capsys):
+    from hydra.core.utils import JobReturn, JobStatus
+    from omegaconf import OmegaConf
+
+    s = SweepSummary()
+    s.on_multirun_start(OmegaConf.create({"hydra": {"sweep": {"dir": str(tmp_path)}}}))
+    ok = JobReturn(overrides=["seed=0"], status=JobStatus.COMPLETED, _return_value=str(tmp_path / "r0"))
+    err = RuntimeError("boom\nmore")
+    err.tailwarp_run_dir = str(tmp_path / "r1")
+    bad = JobReturn(overrides=["seed=1"], status=JobStatus.FAILED, _return_value=err)
+    s.on_job_end(None, ok)
+    s.on_job_end(None, bad)
+    s.report()
+    out = capsys.readouterr()
+    assert "1 of 2 jobs finished, 1 failed" in out.err and "FAILED seed=1" in out.err and "RuntimeError: boom" in out.err
+    summary = json.loads((tmp_path / "summary.json").read_text())
+    assert [j["status"] for j in summary] == ["ok", "failed"] and summary[1]["run_dir"] == str(tmp_path / "r1")
