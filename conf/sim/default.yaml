@@ -4,11 +4,13 @@ timestep: 0.005      # s, physics step. TBD by the stability sweep (tests/test_r
 control_dt: 0.02     # s, policy period (50 Hz; the paper does not say, §D: legged RL uses 50 Hz). Must be an integer multiple of timestep.
 integrator: implicitfast  # joint damping and the position actuators' kv (= Kd) are integrated implicitly; mujoco_warp supports it
 solver: newton       # newton | cg (mujoco_warp has no PGS)
-iterations: 10       # max constraint-solver iterations; mujoco_warp exits early on convergence (graph_conditional on CUDA)
-ls_iterations: 20    # max line-search iterations per solver iteration
+iterations: 20       # max Newton iterations; both engines exit early on convergence (mean 2-3 per step standing). 10 capped the ViperX landing (12 needed) and mujoco_warp then left C MuJoCo by 2e-4
+ls_iterations: 50    # max line-search iterations per Newton iteration (MuJoCo's default); 20 cut elliptic cones with impratio 10 short in mujoco_warp float32 and its qpos left C MuJoCo's by 1e-1 within 200 steps
 cone: elliptic       # friction cone; §D recommends elliptic (Menagerie Trossen arms and Go1)
 impratio: 10         # frictional-to-normal impedance ratio, §D (Menagerie Trossen arms); >1 reduces foot slip, elliptic cone only
 floor_friction: 0.8  # sliding friction of the floor, §D; the floor has priority 1, so this is the friction of every floor contact
+floor_solref: [0.02, 1.0]  # floor contact [time constant s, damping ratio], MuJoCo's default. Soft: a foot sinks 2-3.6 mm standing and a
+                     # 1.5 m landing penetrates up to ~6 cm for a few steps. Stiffer needs a smaller time constant, and MuJoCo requires >= 2 x timestep
 nconmax: 32          # contacts per world for mujoco_warp (pooled: nconmax x nworld shared); TBD by the drop test
 njmax: 128           # constraint rows per world for mujoco_warp (hard per-world limit); TBD by the drop test
 # Health checks of the batched simulation (tailwarp/sim): a world whose state is non-finite, whose

@@ -1,0 +1,44 @@
+# robot=viperx: Mini Cheetah + Trossen ViperX 300 6DOF (vx300s) on its back.
+# Numbers: ../shared/robot-facts.md (cited by §). The MJCF files hold geometry, inertia and joint
+# ranges; everything below (arm mass, mount, nominal pose, PD gains, torque limits, joint dynamics)
+# is applied by tailwarp.robots.assembly. The legs block is identical in none/widowx/viperx.yaml
+# (a test checks it).
+name: viperx                              # robot id; RobotModel.name
+mjcf: robots/minicheetah/minicheetah.xml  # base MJCF, relative to the repo root (resolved from the package, not the cwd)
+legs:                                     # per joint type, applied to FR, FL, HR, HL; a number = same for all three
+  nominal: {hip_abad: 0.0, hip: -0.8, knee: 1.6}          # rad, MIT stand pose (§A7, S6)
+  kp: 17.0                                                # N m/rad, the paper's PD (§A4)
+  kd: 0.4                                                 # N m s/rad, the paper's PD (§A4)
+  torque_limit: {hip_abad: 17.0, hip: 17.0, knee: 26.0}   # N m, hardware clamp (§A4, S4)
+  armature: {hip_abad: 0.002268, hip: 0.002268, knee: 0.005484}  # kg m^2, reflected rotor inertia 63e-6 N^2 (§A4, §A9)
+  damping: 0.01                                           # N m s/rad, MIT _jointDamping (§A4, §A9)
+  frictionloss: 0.2                                       # N m, MIT _jointDryFriction (§A4, §A9)
+arm:
+  mjcf: robots/viperx300s/viperx300s.xml  # attached with MjSpec.attach at the trunk site arm_mount, names prefixed arm_
+  # Arm mass: the paper's 3.6 kg, not the maker's CAD 3.738939 kg (URDF link sum less dummy frames, §B1/§B4).
+  # The paper's claims rest on its arm mass and inertia, so the arm is reproduced at the paper's
+  # total: every arm link's mass and inertia is scaled by 3.6/3.738939 (-3.7 %), which keeps the CAD
+  # COMs and radii of gyration. null keeps the CAD masses. Tested within +-5 %.
+  total_mass_kg: 3.6
+  mount:                                  # pose of the arm's base frame in the trunk frame (x fwd, y left, z up)
+    # on the centre line, base bottom on the trunk box's top face (z 0.049, §A9), and x such that the
+    # folded arm's COM is over the trunk's origin ("positioned centrally"; measured |x|, |y| < 1 mm)
+    pos: [0.077, 0.0, 0.049]              # m
+    euler: [0.0, 0.0, 0.0]                # rad, MuJoCo xyz Euler angles: the arm's x axis points forward
+  # Nominal arm pose (rad), folded and central over the trunk (the paper: "positioned centrally"):
+  # the upper arm leans back (shoulder), the forearm folds forward over it (elbow), the gripper
+  # points forward and down (wrist_angle). Chosen from a grid over (shoulder, elbow, wrist_angle)
+  # so that, holding it with Kp 17 on flat ground for 2 s (tests/test_robots.py):
+  #  - no arm geom comes within 3 cm of the trunk or a leg (measured >= 7.2 cm, so it never touches);
+  #  - the gravity sag (shoulder -0.07/-0.13 rad, elbow +0.09/+0.16 rad for WX/VX) leaves every arm
+  #    joint >= 0.1 rad from its §B5 limit (the Interbotix sleep pose -1.80/1.55 sits on the limits
+  #    once it sags);
+  #  - the arm's COM stays low (0.16 m / 0.18 m above the trunk origin for WX / VX).
+  # The same angles serve both arms (their kinematics differ by scale, §B3).
+  nominal: {waist: 0.0, shoulder: -1.55, elbow: 1.3, forearm_roll: 0.0, wrist_angle: 1.0, wrist_rotate: 0.0}
+  kp: 17.0                                # N m/rad, the paper applies one PD to all actuated joints (§A4)
+  kd: 0.4                                 # N m s/rad, idem
+  torque_limit: {waist: 10.6, shoulder: 21.2, elbow: 21.2, forearm_roll: 10.6, wrist_angle: 10.6, wrist_rotate: 4.1}  # N m, stall torque at 12 V x servos per joint (§B2, §B7): XM540-W270 10.6 (x2 on shoulder, elbow), XM430-W350 4.1 on wrist_rotate
+  armature: {waist: 0.15, shoulder: 0.3, elbow: 0.3, forearm_roll: 0.15, wrist_angle: 0.15, wrist_rotate: 0.045}  # kg m^2, ~0.15 per XM540 (assumption scaled from ALOHA, §B7), doubled on dual-servo joints; XM430 0.045
+  damping: {waist: 3.4, shoulder: 6.7, elbow: 6.7, forearm_roll: 3.4, wrist_angle: 3.4, wrist_rotate: 0.85}  # N m s/rad, servo back-EMF stall/no-load-speed: 3.4 per XM540, 0.85 XM430 (§B6/§B7)
+  frictionloss: 0.1                       # N m, URDF/Menagerie baseline (§B6/§B7); ALOHA identified 1-2 on shoulder/elbow, so randomise 0-2
