@@ -134,3 +134,89 @@ def test_results_md_has_paper_numbers(tmp_path):
     assert "| 15 |" in md and "| 65 |" in md
     md = write_results_md([_balance_record("none"), _balance_record("widowx")], tmp_path).read_text()
     assert "71.5%" in md and "81.5%" in md
+
+
+# ------------------------------------------------------------------------------- mode=eval, end to end
+SMALL = {"turn": {"speeds_mps": [3.0, 4.5], "command_time_s": 0.4, "after_s": 2.0},
+         "aerial": {"heights_m": [1.5], "angles_deg": [90.0, 120.0], "horizon_s": 2.8},
+         "balance": {"grid_step_Ns": 100.0, "impulse_time_s": 0.2, "window_s": 3.0}}
+KEYS = {"turn": {"task", "robot", "checkpoint", "speeds"},
+        "aerial": {"task", "robot", "checkpoint", "grid", "success_rate", "max_rotation_deg_0_5s"},
+        "balance": {"task", "robot", "checkpoint", "grid", "survival_rate", "survival_rate_in_training_region"}}
+FILES = {"turn": ["turn_3.0.csv", "turn_4.5.csv", "turn_trajectories.png"],
+         "aerial": ["aerial_tilt.csv", "aerial_rotation.png"],
+         "balance": ["balance_grid.csv", "balance_survival.png"]}
+
+
+def fresh_checkpoint(cfg, path):
+    """A freshly initialised policy saved as the runner would (layout and robot in infos)."""
+    import copy
+
+    from omegaconf import OmegaConf
+    from rsl_rl.runners import OnPolicyRunner
+
+    from tailwarp.env import make_env
+
+    env = make_env(cfg, num_envs=1, device="cpu")
+    try:
+        runner = OnPolicyRunner(env, copy.deepcopy(OmegaConf.to_container(cfg.agent, resolve=True)), log_dir=None,
+                                device="cpu")
+        path.parent.mkdir(parents=True, exist_ok=True)
+        runner.save(str(path), infos={"observation_layout": env.observation_layout(), "robot": cfg.robot.name,
+                                      "task": cfg.task.name})
+    finally:
+        env.close()
+    return path
+
+
+@pytest.mark.parametrize("task", ["turn", "aerial", "balance"])
+def test_mode_eval_fresh_policy_writes_every_file(tmp_path, compose_cfg, task):
+    from tailwarp.eval import run_eval
+
+    cfg = compose_cfg(f"task={task}", "robot=none", "device=cpu", "mode=eval", f"out={tmp_path / 'eval'}")
+    cfg.checkpoint = str(fresh_checkpoint(cfg, tmp_path / "run" / "model_0.pt"))
+    out = run_eval(cfg, SMALL)
+    assert out == tmp_path / "eval"
+    m = json.loads((out / "metrics.json").read_text())
+    assert set(m) == KEYS[task]
+    assert m["task"] == task and m["robot"] == "none" and m["checkpoint"].endswith("model_0.pt")
+    for name in FILES[task]:
+        assert (out / name).is_file() and (out / name).stat().st_size > 0, name
+    md = (out / "results.md").read_text()
+    assert f"task `{task}`" in md and "| none | none |" in md
+    if task == "turn":
+        assert set(m["speeds"]) == {"3.0", "4.5"}
+        assert all(set(v) == {"pushout_max_m", "t90_s", "heading_err_2s_deg"} for v in m["speeds"].values())
+        with open(out / "turn_4.5.csv") as f:
+            assert next(csv.reader(f)) == ["t", "x", "y", "yaw", "ideal_x", "ideal_y"]
+    elif task == "aerial":
+        assert [(g["height_m"], g["angle_deg"]) for g in m["grid"]] == [(1.5, 90.0), (1.5, 120.0)]
+        assert all(set(g) == {"height_m", "angle_deg", "success", "max_rotation_deg_0_5s"} for g in m["grid"])
+        # constraint-as-termination rules are off in evaluation; physical failures stay
+        assert '"smoothness"' in md and '"torque"' in md
+    else:
+        assert len(m["grid"]) == 7  # (y, z) in {-100, 0, 100}^2 within |J| <= 100, plus x = +-100
+        assert all(set(g) == {"impulse_Ns", "survived"} for g in m["grid"])
+        assert 0.0 <= m["survival_rate"] <= 1.0
+
+
+def test_mode_eval_several_checkpoints_one_figure(tmp_path, compose_cfg):
+    from tailwarp.eval import run_eval
+
+    cfg = compose_cfg("task=aerial", "robot=none", "device=cpu", "mode=eval", f"out={tmp_path / 'cmp'}")
+    a = fresh_checkpoint(cfg, tmp_path / "runA" / "model_0.pt")
+    b = fresh_checkpoint(cfg, tmp_path / "runB" / "model_0.pt")
+    from omegaconf import OmegaConf
+
+    # checkpoint=[A,B] is a list: go through a schema-free copy of the config (the schema types
+    # `checkpoint` as Optional[str] until the CLI accepts lists)
+    cfg = OmegaConf.create(OmegaConf.to_container(cfg))
+    cfg.checkpoint = [str(a), str(b)]
+    out = run_eval(cfg, {"aerial": {"heights_m": [1.5], "angles_deg": [105.0], "horizon_s": 1.0}})
+    subs = sorted(p.name for p in out.iterdir() if p.is_dir())
+    assert subs == ["none_runA_model_0", "none_runB_model_0"]
+    for s in subs:
+        assert set(json.loads((out / s / "metrics.json").read_text())) == KEYS["aerial"]
+    assert (out / "aerial_rotation.png").is_file()
+    md = (out / "results.md").read_text()
+    assert "none:runA/model_0" in md and "none:runB/model_0" in md

@@ -160,3 +160,20 @@ def test_video_decodes_with_expected_frame_count(tmp_path, suffix):
     decoded = list(iio.imiter(path))
     assert len(decoded) == 12
     assert decoded[0].shape[:2] == (128, 160)
+
+
+def test_mode_play_writes_a_video_of_the_rollout(tmp_path, compose_cfg):
+    import imageio.v3 as iio
+
+    from tailwarp.eval import run_play
+    from test_eval import fresh_checkpoint
+
+    cfg = compose_cfg("task=aerial", "robot=none", "device=cpu", "mode=play", f"out={tmp_path / 'play'}")
+    cfg.checkpoint = str(fresh_checkpoint(cfg, tmp_path / "run" / "model_0.pt"))
+    # 0.3 s of the 1.5 m drop: still in the air (no contact can end it early), 0.3 / 0.02 + 1 frames
+    video = run_play(cfg, seconds=0.3, width=320, height=240)
+    assert video == tmp_path / "play" / "aerial_none.mp4"
+    frames = list(iio.imiter(video))
+    assert len(frames) == int(round(0.3 / cfg.sim.control_dt)) + 1
+    assert frames[0].shape == (240, 320, 3)
+    assert frames[0].std() > 5  # a rendered scene, not a blank frame

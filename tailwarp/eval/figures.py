@@ -53,22 +53,31 @@ def turn_figure(records: list[EvalRecord], path: Path) -> Path:
         for tr in rec.turn:
             s = tr.sampled(SAMPLE_PERIOD_S)
             after = s["t"] >= 0
-            x0, y0 = np.interp(0.0, s["t"], s["x"]), np.interp(0.0, s["t"], s["y"])
-            ax.plot(s["ideal_x"][after] - x0, s["ideal_y"][after] - y0, ".", ms=3, color=col[tr.speed_mps],
-                    alpha=0.25)
-            ax.plot(s["x"][~after] - x0, s["y"][~after] - y0, ".", ms=3, color="0.6")
-            ax.plot(s["x"][after] - x0, s["y"][after] - y0, ".", ms=4, color=col[tr.speed_mps],
-                    label=f"{tr.speed_mps:g} m/s")
+            x, y = _command_frame(tr, s["x"], s["y"])
+            ix, iy = _command_frame(tr, s["ideal_x"], s["ideal_y"])
+            ax.plot(ix[after], iy[after], ".", ms=3, color=col[tr.speed_mps], alpha=0.25)
+            ax.plot(x[~after], y[~after], ".", ms=3, color="0.6")
+            ax.plot(x[after], y[after], ".", ms=4, color=col[tr.speed_mps], label=f"{tr.speed_mps:g} m/s")
         ax.plot([], [], ".", color="0.4", alpha=0.3, label="ideal (faint)")
         ax.plot(0, 0, "k+", ms=10)
         ax.set_aspect("equal", adjustable="datalim")
         ax.set_title(f"{rec.label}: 135° turn")
-        ax.set_xlabel("x from the command point (m)")
-        ax.set_ylabel("y (m)")
+        ax.set_xlabel("along the heading before the command (m)")
+        ax.set_ylabel("to its left (m)")
         ax.grid(alpha=0.3)
         ax.legend(fontsize=8, loc="best")
-    fig.suptitle(f"Turn trajectories, a dot every {SAMPLE_PERIOD_S:g} s (grey: before the command)")
+    fig.suptitle(f"Turn trajectories: a dot every {SAMPLE_PERIOD_S:g} s\n(grey: before the command; +: command point)",
+                 fontsize=10)
     return _save(fig, path)
+
+
+def _command_frame(tr, x, y):
+    """World positions in the frame of the command: origin at the command point, x along the
+    commanded heading before the turn (so every run, whatever its start yaw, turns from +x)."""
+    p0 = tr.ideal_xy(np.array([tr.t_cmd]))[0]
+    c, s = np.cos(tr.heading_before_rad), np.sin(tr.heading_before_rad)
+    dx, dy = np.asarray(x) - p0[0], np.asarray(y) - p0[1]
+    return c * dx + s * dy, -s * dx + c * dy
 
 
 def aerial_figure(records: list[EvalRecord], path: Path, window_s: float = 0.5) -> Path:

@@ -1,6 +1,7 @@
 """``mode=play``: a video of one rollout of a checkpoint, rendered off-screen with MuJoCo's renderer.
 
-The rollout runs in the env (one world) with the deterministic policy, in the scenario of the
+The rollout runs in the env (one world) with the deterministic policy and no termination but the
+time-out (a fall is filmed to the end of the scenario, not cut), in the scenario of the
 task's evaluation protocol that the paper illustrates: turn — the fastest speed (4.5 m/s) with the
 135° command; aerial — the 1.5 m, 105° drop (the paper's Fig. 6); balance — walking at 1 m/s and
 a 75 N·s push to the left (y). The trunk's qpos of every control step is copied to a C ``MjData``
@@ -182,6 +183,21 @@ def _setup_scenario(env, task: str, settings) -> tuple[int, str]:
     raise ValueError(f"no play scenario for task {task!r}")
 
 
+def _no_failure_terminations(cfg) -> None:
+    """Play shows the whole scenario: every termination rule but the time-out is switched off (a fall
+    is filmed, not cut), in the task and in its per-stage overrides."""
+    from omegaconf import open_dict
+
+    blocks = [cfg.task.get("terminations")] + [st.get("terminations") for st in (cfg.task.get("stages") or {}).values()
+                                                if st is not None]
+    with open_dict(cfg):
+        for terms in blocks:
+            for name in list((terms or {}).keys()):
+                spec = terms[name]
+                if spec is not None and not bool(spec.get("time_out", False)):
+                    terms[name] = None
+
+
 def rollout_qpos(env, policy, steps: int) -> tuple[np.ndarray, int | None]:
     """qpos of world 0 after the reset and after each control step, up to its first failure
     (the pose before the env's auto-reset); returns ``(qpos [T, nq], failure step or None)``."""
@@ -222,6 +238,7 @@ def run_play(cfg, seconds: float | None = None, settings=None, width: int = 640,
     if not isinstance(settings, EvalSettings):
         settings = EvalSettings.from_mapping(settings)
     ecfg, _ = eval_task_config(checkpoint_config(cfg, path, ckpt))
+    _no_failure_terminations(ecfg)
     task = str(cfg_get(ecfg, "task.name"))
 
     from tailwarp.env import make_env

@@ -49,90 +49,56 @@ def to_plain(x: Any) -> Any:
 
 
 # ------------------------------------------------------------------------------ finding checkpoints
-_MODEL_RE = re.compile(r"model_(\d+)\.pt$")
-
-
-def newest_model_in(run_dir: Path) -> Path:
-    """The ``model_<it>.pt`` with the largest iteration in ``run_dir``."""
-    models = [(int(m.group(1)), p) for p in Path(run_dir).glob("model_*.pt") if (m := _MODEL_RE.search(p.name))]
-    if not models:
-        raise FileNotFoundError(f"no checkpoint model_<iteration>.pt in run folder {run_dir}")
-    return max(models)[1]
-
-
-def _find_latest_run(cfg) -> Path:
-    """The newest finished run of ``cfg.task.name`` and ``cfg.robot.name`` (provided by the runner)."""
-    try:
-        from tailwarp.runner import find_latest_run
-    except ImportError as e:  # the runner module is not there yet
-        raise FileNotFoundError(
-            "checkpoint=null needs tailwarp.runner.find_latest_run to locate the newest run "
-            f"({e}); pass checkpoint=PATH") from e
-    task, robot = cfg_get(cfg, "task.name"), cfg_get(cfg, "robot.name")
-    try:
-        run = find_latest_run(cfg)
-    except TypeError:
-        run = find_latest_run(task=task, robot=robot)
-    if run is None:
-        raise FileNotFoundError(f"no finished run of task={task} robot={robot} found; pass checkpoint=PATH")
-    return Path(run)
-
-
-def _user_path(p: Path) -> Path:
+def _user_path(p) -> Path:
     """``~`` expanded; a relative path taken from where ``python -m tailwarp`` was started."""
-    try:
-        from tailwarp.config import resolve_path
-    except ImportError:  # pragma: no cover
-        return Path(p).expanduser()
+    from tailwarp.config import resolve_path
+
     return resolve_path(p)
 
 
 def resolve_checkpoints(cfg) -> list[Path]:
     """``cfg.checkpoint`` as a list of checkpoint files.
 
-    null → the newest model of the newest finished run of the task and robot; a ``.pt`` file → itself;
-    a run folder → its newest ``model_<it>.pt``; a list → each of those. Missing paths raise
+    null → the checkpoint of the newest finished run of the task, robot and stage under ``run_root``
+    (:func:`tailwarp.runner.resolve_checkpoint`); a file → itself; a run folder → the checkpoint its
+    manifest names, else its newest ``model_<k>.pt``; a list → each of those. Missing paths raise
     ``FileNotFoundError`` naming the path looked for.
     """
+    from tailwarp.checkpoints import CheckpointError
+    from tailwarp.runner import resolve_checkpoint, run_checkpoint
+
     spec = to_plain(cfg_get(cfg, "checkpoint"))
     if spec is None:
-        items = [_find_latest_run(cfg)]
-    elif isinstance(spec, (list, tuple)):
-        if not spec:
-            raise ValueError("checkpoint=[] is empty")
-        items = [Path(str(s)) for s in spec]
-    else:
-        items = [Path(str(spec))]
+        try:
+            return [resolve_checkpoint(cfg)]
+        except Exception as e:  # TrainError / CheckpointError: one line naming where it looked
+            raise FileNotFoundError(str(e)) from None
+    items = list(spec) if isinstance(spec, (list, tuple)) else [spec]
+    if not items:
+        raise ValueError("checkpoint=[] is empty")
     out = []
-    for p in items:
-        p = _user_path(p)
+    for item in items:
+        p = _user_path(str(item))
         if p.is_dir():
-            out.append(newest_model_in(p))
+            try:
+                out.append(run_checkpoint(p))
+            except CheckpointError as e:
+                raise FileNotFoundError(f"checkpoint={item}: {e}") from None
         elif p.is_file():
             out.append(p)
         else:
-            raise FileNotFoundError(f"checkpoint not found: {p} (looked for a file or a run folder at "
-                                    f"{p.resolve()})")
+            raise FileNotFoundError(f"checkpoint={item}: no checkpoint file or run folder at {p}")
     return out
 
 
 # ------------------------------------------------------------------------------------------ loading
 def load_checkpoint(path: Path) -> dict:
-    """Load a checkpoint with ``torch.load(weights_only=True)`` (through the runner's loader when present)."""
-    path = Path(path)
-    if not path.is_file():
-        raise FileNotFoundError(f"checkpoint not found: {path}")
-    try:
-        from tailwarp.runner import load_policy_checkpoint
-    except ImportError:
-        load_policy_checkpoint = None
-    if load_policy_checkpoint is not None:
-        ckpt = load_policy_checkpoint(path)
-    else:
-        ckpt = torch.load(path, map_location="cpu", weights_only=True)
-    if not isinstance(ckpt, dict) or "actor_state_dict" not in ckpt:
-        raise ValueError(f"{path} is not an rsl_rl 5.x checkpoint (no 'actor_state_dict'; keys: "
-                         f"{sorted(ckpt) if isinstance(ckpt, dict) else type(ckpt).__name__})")
+    """Load a checkpoint safely (``torch.load(weights_only=True)``, :func:`tailwarp.runner.load_policy_checkpoint`)."""
+    from tailwarp.runner import load_policy_checkpoint
+
+    ckpt = load_policy_checkpoint(path)
+    if "actor_state_dict" not in ckpt:
+        raise ValueError(f"{path} is not an rsl_rl 5.x checkpoint (no 'actor_state_dict'; keys: {sorted(ckpt)})")
     return ckpt
 
 
