@@ -1,7 +1,7 @@
 """`TailwarpEnv`: N worlds on mujoco_warp seen by rsl_rl 5.5 as one `VecEnv`.
 
 One control step (`step`), all batched on `device`, no Python loop over worlds, no host sync
-except one number per step for the bad-world check and one per PPO iteration for the curriculum:
+(the curriculum and the bad-world limit read their numbers back once per PPO iteration):
     actions → q_des = q_nominal + action_scale·a (arm held at nominal if `robot.arm_locked`)
     → events (impulse pulses) → physics substeps (one captured graph; MuJoCo position actuators
     apply τ = clip(Kp (q_des − q) − Kd q̇, ±τ_max) at every substep) → derived state
@@ -127,6 +127,7 @@ class TailwarpEnv(VecEnv):
         self._iter_causes = torch.zeros(len(self.terminations.names), device=dev)
         self._iter_bad = torch.zeros((), device=dev)
         self._iter_ep_len = torch.zeros((), device=dev)
+        self._worst_bad_step = torch.zeros((), dtype=torch.long, device=dev)
         self.total_bad_worlds = 0
 
         self.reset_all()
@@ -160,7 +161,7 @@ class TailwarpEnv(VecEnv):
         self.commands.update(self.episode_length_buf)
 
         bad = self.sim.bad_worlds()
-        self.sim.check_bad_fraction(bad)
+        self._worst_bad_step = torch.maximum(self._worst_bad_step, bad.sum())  # checked once per iteration
         terminated, time_outs, penalty, fired = self.terminations.compute()
         # a bad world's numbers are garbage: no reward, ended as a failure (not a time-out)
         terminated = terminated | bad
@@ -234,6 +235,9 @@ class TailwarpEnv(VecEnv):
         """
         if self._iter_steps < self.num_steps_per_env:
             return {}
+        worst = int(self._worst_bad_step.item())
+        self._worst_bad_step.zero_()
+        self.sim.check_bad_count(worst)
         mean_reward = (self._iter_reward / (self._iter_steps * self.num_envs)).item()
         episodes = self._iter_done.clamp_min(1.0)
         log = {f"Episode_Reward/{k}": self._iter_term_sums[i] / episodes for i, k in enumerate(self.rewards.names)}

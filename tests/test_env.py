@@ -139,7 +139,8 @@ def test_nan_in_one_world_resets_only_that_world_and_is_logged(env):
 def test_too_many_bad_worlds_is_a_clear_error(env):
     env.sim.qpos[:, 2] = float("inf")
     with pytest.raises(SimulationError, match="4 of 4 worlds"):
-        env.step(torch.zeros(4, env.num_actions))
+        for _ in range(env.num_steps_per_env):  # checked at the end of the PPO iteration
+            env.step(torch.zeros(4, env.num_actions))
     env.reset_all()
 
 

@@ -82,6 +82,7 @@ class BatchedSim:
         self._reset_mask = torch.zeros(self.num_worlds, dtype=torch.bool, device=self.device)
         self._reset_mask_wp = wp.from_torch(self._reset_mask)
         self._graph = None
+        self._reset_graph = None
 
     # ------------------------------------------------------------------ views
     def _make_views(self) -> None:
@@ -117,6 +118,11 @@ class BatchedSim:
             with wp.ScopedCapture(force_module_load=False) as cap:
                 self._substeps()
             self._graph = cap.graph
+            self._reset_mask.zero_()
+            mjw.reset_data(self.m, self.d, reset=self._reset_mask_wp)  # compile outside the capture
+            with wp.ScopedCapture(force_module_load=False) as cap:
+                mjw.reset_data(self.m, self.d, reset=self._reset_mask_wp)
+            self._reset_graph = cap.graph
 
     def step(self) -> None:
         """Advance every world by `substeps` physics steps (one graph launch)."""
@@ -139,9 +145,11 @@ class BatchedSim:
         mujoco_warp's `reset_data` clears time, controls, applied forces and the solver warm start
         of the masked worlds; derived quantities (xpos, contacts) are recomputed by the next step.
         """
+        if self._graph is None:
+            self.capture()
         self._reset_mask.copy_(mask)
         with wp.ScopedDevice(self._wp_device):
-            mjw.reset_data(self.m, self.d, reset=self._reset_mask_wp)
+            wp.capture_launch(self._reset_graph)  # mujoco_warp's reset_data on the masked worlds
         m = mask[:, None]
         self.qpos.copy_(torch.where(m, qpos, self.qpos))
         self.qvel.copy_(torch.where(m, qvel, self.qvel))
@@ -153,12 +161,9 @@ class BatchedSim:
         diverged = self.qvel.abs().amax(dim=1) > self.options.max_abs_qvel
         return ~finite | diverged | ((self.overflow & ~_SOFT_LIMITS) != 0)
 
-    def check_bad_fraction(self, bad: torch.Tensor) -> None:
-        """Raise `SimulationError` when more than `max_bad_fraction` of the worlds are bad.
-
-        This reads one number back from the device; call it once per control step at most.
-        """
-        n_bad = int(bad.sum().item())
+    def check_bad_count(self, n_bad: int) -> None:
+        """Raise `SimulationError` when `n_bad` (the most bad worlds seen in one step) exceeds
+        `max_bad_fraction` of the worlds. The caller decides how often to read that number back."""
         if n_bad > self.options.max_bad_fraction * self.num_worlds:
             raise SimulationError(
                 f"{n_bad} of {self.num_worlds} worlds diverged or overflowed in one step "

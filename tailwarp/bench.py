@@ -1,0 +1,109 @@
+"""`python -m tailwarp mode=bench device=cuda num_envs=4096`: throughput of physics, env and training.
+
+Printed (and written as JSON to `out` when given):
+- `physics_steps_per_s`: world-steps/s of the captured mujoco_warp substeps alone (no env logic);
+- `env_steps_per_s`: world control-steps/s of `env.step` (random actions, auto-resets included);
+- `env_over_physics`: env_steps_per_s ÷ (physics_steps_per_s ÷ decimation): 1.0 = no overhead;
+- `train_steps_per_s`: env steps/s of rsl_rl PPO iterations (collection + update);
+- `step_breakdown_ms`: each part of one env step timed alone (synchronised), to see where time goes;
+- `gpu_memory_gb`: device memory in use (all allocators, from `cudaMemGetInfo`) and torch's peak.
+"""
+
+from __future__ import annotations
+
+import copy
+import json
+import time
+from pathlib import Path
+
+import torch
+from omegaconf import DictConfig, OmegaConf
+
+from tailwarp.env import make_env
+
+
+def _sync(device: torch.device) -> None:
+    if device.type == "cuda":
+        torch.cuda.synchronize(device)
+
+
+def _timed(fn, repeats: int, device: torch.device) -> float:
+    """Seconds per call of `fn` (after one warm-up call)."""
+    fn()
+    _sync(device)
+    t0 = time.perf_counter()
+    for _ in range(repeats):
+        fn()
+    _sync(device)
+    return (time.perf_counter() - t0) / repeats
+
+
+def step_breakdown(env, repeats: int) -> dict[str, float]:
+    """Milliseconds per call of each stage of `env.step`, each run alone and synchronised."""
+    dev = env.device
+    masks = env.sections.masks()
+    parts = {
+        "physics": env.sim.step,
+        "state_update": env.state.update,
+        "terminations": env.terminations.compute,
+        "rewards": lambda: env.rewards.compute(masks),
+        "observations": env.observations.compute,
+        "reset_none": lambda: env._reset(torch.zeros(env.num_envs, dtype=torch.bool, device=dev)),
+    }
+    return {k: 1e3 * _timed(fn, repeats, dev) for k, fn in parts.items()}
+
+
+def _gpu_memory(device: torch.device) -> dict[str, float]:
+    if device.type != "cuda":
+        return {}
+    free, total = torch.cuda.mem_get_info(device)
+    return {"in_use_gb": (total - free) / 1e9, "torch_peak_gb": torch.cuda.max_memory_allocated(device) / 1e9}
+
+
+def run_bench(cfg: DictConfig) -> dict:
+    bench = cfg.get("bench") or {}
+    steps = int(bench.get("steps", 200))
+    train_iterations = int(bench.get("train_iterations", 5))
+    env = make_env(cfg)
+    dev, n = env.device, env.num_envs
+    print(f"[bench] robot={cfg.robot.name} task={cfg.task.name} num_envs={n} device={dev} "
+          f"decimation={env.decimation} timestep={cfg.sim.timestep}", flush=True)
+    name = torch.cuda.get_device_name(dev) if dev.type == "cuda" else "cpu"
+
+    env.sim.step()  # compiles + captures
+    physics_s = _timed(env.sim.step, steps, dev) / env.decimation
+    physics = n / physics_s
+    with torch.inference_mode():
+        actions = 0.3 * torch.randn(n, env.num_actions, device=dev)
+        env_s = _timed(lambda: env.step(actions), steps, dev)
+        breakdown = step_breakdown(env, max(10, steps // 4))
+    env_rate = n / env_s
+
+    train_rate = None
+    if train_iterations > 0:
+        from rsl_rl.runners import OnPolicyRunner
+
+        train_cfg = copy.deepcopy(OmegaConf.to_container(cfg.agent, resolve=True))
+        runner = OnPolicyRunner(env, train_cfg, log_dir=None, device=str(dev))
+        runner.learn(1)  # warm-up (allocations, first update)
+        _sync(dev)
+        t0 = time.perf_counter()
+        runner.learn(train_iterations)
+        _sync(dev)
+        train_rate = train_iterations * env.num_steps_per_env * n / (time.perf_counter() - t0)
+
+    result = {
+        "device": name, "robot": str(cfg.robot.name), "task": str(cfg.task.name), "num_envs": n,
+        "decimation": env.decimation, "timestep": float(cfg.sim.timestep),
+        "physics_steps_per_s": physics, "env_steps_per_s": env_rate,
+        "env_over_physics": env_rate / (physics / env.decimation),
+        "train_steps_per_s": train_rate, "step_breakdown_ms": breakdown,
+        "env_step_ms": 1e3 * env_s, "gpu_memory_gb": _gpu_memory(dev),
+    }
+    print(json.dumps(result, indent=2), flush=True)
+    if cfg.get("out"):
+        out = Path(str(cfg.out))
+        out.parent.mkdir(parents=True, exist_ok=True)
+        out.write_text(json.dumps(result, indent=2) + "\n")
+    env.close()
+    return result
