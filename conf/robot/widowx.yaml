@@ -4,6 +4,7 @@
 # is applied by tailwarp.robots.assembly. The legs block is identical in none/widowx/viperx.yaml
 # (a test checks it).
 name: widowx                              # robot id; RobotModel.name
+arm_locked: false   # true: the arm is held at its nominal pose by its PD (same mass, no actions): "is it the arm's motion or just its mass?" (read by tailwarp.env)
 mjcf: robots/minicheetah/minicheetah.xml  # base MJCF, relative to the repo root (resolved from the package, not the cwd)
 legs:                                     # per joint type, applied to FR, FL, HR, HL; a number = same for all three
   nominal: {hip_abad: 0.0, hip: -0.8, knee: 1.6}          # rad, MIT stand pose (§A7, S6)
