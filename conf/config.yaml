@@ -24,8 +24,10 @@ run_root: runs         # run folders go to <run_root>/<task>/<robot>/stage<k>/<t
 init_from: null        # null = the stage's default (stage 1: fresh; stage 2: newest finished stage-1 run of the
                        # same task and robot); none = fresh; PATH = a run folder (its latest checkpoint) or a checkpoint file
 resume: false          # true = continue the newest run of this task/robot/stage in place; PATH = that run folder or checkpoint
-checkpoint: null       # eval / play / export_policy: null = newest finished run's latest checkpoint; PATH = a run folder or file
+checkpoint: null       # eval / play / export_policy: null = newest finished run's checkpoint; PATH = a run folder or
+                       # file; eval also takes a list: checkpoint=[runs/a,runs/b]
 out: null              # where export, export_policy and eval write (mode-specific default when null)
+eval: {}               # mode=eval / play settings (tailwarp.eval, docs/evaluation.md), e.g. +eval.grid_step_Ns=25
 
 hydra:
   run:

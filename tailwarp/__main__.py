@@ -130,9 +130,14 @@ def _prepared(cfg: DictConfig) -> DictConfig:
     cfg = copy.deepcopy(cfg)
     cfg.device = resolve_device(cfg.device)
     cfg.run_root = str(resolve_path(cfg.run_root))
-    for key in ("checkpoint", "out", "init_from"):
+    for key in ("out", "init_from"):
         if cfg.get(key) not in (None, "none", "previous_stage"):
             cfg[key] = str(resolve_path(cfg[key]))
+    ckpt = cfg.get("checkpoint")
+    if isinstance(ckpt, str):
+        cfg.checkpoint = str(resolve_path(ckpt))
+    elif ckpt is not None:
+        cfg.checkpoint = [str(resolve_path(c)) for c in ckpt]
     seed_everything(int(cfg.seed))
     return cfg
 

@@ -119,8 +119,10 @@ class TailwarpConfig:
     run_root: str = "runs"
     init_from: Optional[str] = None
     resume: Any = False
-    checkpoint: Optional[str] = None
+    checkpoint: Any = None  # a path, or a list of paths (eval compares several checkpoints)
     out: Optional[str] = None
+    # Settings of mode=eval/play (tailwarp.eval's EvalSettings), e.g. +eval.grid_step_Ns=25.
+    eval: Dict[str, Any] = field(default_factory=dict)
     robot: Any = None
     task: Any = None
     stage: StageConfig = field(default_factory=StageConfig)
@@ -286,10 +288,15 @@ def validate_config(cfg: DictConfig) -> None:
         raise ConfigError(f"resume: must be true, false or a run folder / checkpoint path, got {resume!r}")
     if resume not in (False, None) and cfg.init_from is not None:
         raise ConfigError("init_from: cannot be combined with resume (resume continues a run with its own weights)")
-    for key in ("init_from", "checkpoint", "out", "run_root"):
+    for key in ("init_from", "out", "run_root"):
         value = cfg.get(key)
         if value is not None and not isinstance(value, str):
             raise ConfigError(f"{key}: must be a path, got {value!r}")
+    ckpt = cfg.get("checkpoint")
+    if ckpt is not None and not isinstance(ckpt, str) and not (
+        isinstance(ckpt, ListConfig) and len(ckpt) > 0 and all(isinstance(c, str) for c in ckpt)
+    ):
+        raise ConfigError(f"checkpoint: must be a path or a list of paths, got {ckpt!r}")
 
     # Every group must have been selected (a group set to null or missing fails here, not mid-run).
     for group in ("robot", "task", "sim"):

@@ -1,0 +1,37 @@
+# tailwarp: `make install`, `make test`, `make train`.
+# A fresh machine needs only python3 (3.10+): everything else goes into .venv.
+
+PYTHON ?= python3
+VENV   ?= .venv
+PY     := $(VENV)/bin/python
+STAMP  := $(VENV)/.tailwarp-installed
+
+# `make train`: a short run of the main job (rapid turning, stage 1, WidowX arm). On a CPU-only machine
+# debug=short (64 worlds, 10 iterations, a minute or two); with an NVIDIA GPU 4096 worlds, 100 iterations.
+HAS_GPU := $(shell nvidia-smi -L >/dev/null 2>&1 && echo yes)
+ifeq ($(HAS_GPU),yes)
+TRAIN_ARGS ?= device=cuda num_envs=4096 max_iterations=100
+else
+TRAIN_ARGS ?= debug=short
+endif
+
+.PHONY: install test train clean
+
+install: $(STAMP)
+
+# torch first and pinned: a bare `torch` requirement would pull a multi-GB CUDA build; pip takes 2.13.0
+# from the machine's local wheel where there is one. Re-runs only when pyproject.toml changes.
+$(STAMP): pyproject.toml
+	test -x $(PY) || $(PYTHON) -m venv $(VENV)
+	$(PY) -m pip install torch==2.13.0
+	$(PY) -m pip install -e '.[test]'
+	touch $(STAMP)
+
+test: install
+	$(PY) -m pytest -q
+
+train: install
+	$(PY) -m tailwarp task=turn robot=widowx stage=1 $(TRAIN_ARGS)
+
+clean:
+	rm -rf $(VENV) .pytest_cache
