@@ -152,3 +152,18 @@ def test_truncated_checkpoint_gives_a_clear_error(sweep, tmp_path):
     assert r.returncode != 0
     assert "truncated or corrupt" in r.stderr and "cut.pt" in r.stderr
     assert "Traceback" not in r.stderr and "pickle" not in r.stderr.lower()
+
+
+def test_modes_dispatch_lazily(compose_cfg, capsys, monkeypatch):
+    """describe prints the robot as JSON; a mode whose module is missing fails alone, with one line."""
+    import sys
+
+    from tailwarp.__main__ import dispatch
+    from tailwarp.config import ConfigError
+
+    dispatch(compose_cfg("mode=describe", "robot=none"))
+    info = json.loads(capsys.readouterr().out)
+    assert info["robot"] == "none" and info["nu"] == 12
+    monkeypatch.setitem(sys.modules, "tailwarp.bench", None)  # as if tailwarp/bench.py did not exist
+    with pytest.raises(ConfigError, match="mode=bench: this checkout has no tailwarp.bench"):
+        dispatch(compose_cfg("mode=bench", "device=cpu"))

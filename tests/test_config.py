@@ -191,3 +191,12 @@ def test_to_plain():
         {"a": [1, 2], "b": 0.5, "c": 3, "d": [[1.0, 1.0]]}
     with pytest.raises(TypeError):
         to_plain({"x": object()})
+
+
+def test_max_iterations_defaults_come_from_the_task_per_stage():
+    from tailwarp.runner import resolve_max_iterations
+
+    assert resolve_max_iterations(compose("task=turn", "stage=1")) == 2000  # the paper: stage 1 until iteration 2000
+    assert resolve_max_iterations(compose("task=turn", "stage=2", "max_iterations=7")) == 7
+    for task in ("aerial", "balance"):
+        assert resolve_max_iterations(compose(f"task={task}")) >= 1

@@ -237,3 +237,42 @@ def test_sweep_summary_reports_failed_jobs(tmp_path, capsys):
     assert "1 of 2 jobs finished, 1 failed" in out.err and "FAILED seed=1" in out.err and "RuntimeError: boom" in out.err
     summary = json.loads((tmp_path / "summary.json").read_text())
     assert [j["status"] for j in summary] == ["ok", "failed"] and summary[1]["run_dir"] == str(tmp_path / "r1")
+
+
+def test_torchrun_ranks_other_than_0_write_nothing(tmp_path, monkeypatch):
+    """Under torchrun only rank 0 writes the run folder; every rank seeds with seed + RANK. (rsl_rl's
+    own multi-GPU part needs NCCL and CUDA; here the rank is simulated, rsl_rl runs single-process.)"""
+    import tailwarp.runner as runner_mod
+    from tailwarp.config import DistInfo
+
+    monkeypatch.setattr(runner_mod.DistInfo, "from_env", classmethod(lambda cls: DistInfo(rank=1, local_rank=1, world_size=2)))
+    monkeypatch.setattr(runner_mod, "resolve_device", lambda device, dist=None: "cpu")
+    seen = {}
+
+    def factory(cfg):
+        seen["seed"] = cfg.seed
+        return dummy_env.make_env(cfg)
+
+    assert _train(tmp_path, "max_iterations=2", "seed=5", env_factory=factory) is None
+    assert seen["seed"] == 6
+    assert list(tmp_path.iterdir()) == []
+    assert dummy_env.INSTANCES[-1].closed
+
+
+def test_progress_on_a_terminal_is_a_live_bar():
+    import io
+
+    from tailwarp.progress import TrainingProgress
+
+    class Tty(io.StringIO):
+        def isatty(self):
+            return True
+
+    out = Tty()
+    p = TrainingProgress("[x]", 0, 3, stream=out)
+    for it in (1, 2, 3):
+        p.update(it, 1234.0, 0.5 * it, 10.0)
+    p.close()
+    text = out.getvalue()
+    assert "it 3/3" in text and "1,234 steps/s" in text and "reward" in text and "ETA" in text
+    assert "[x] 3 iterations in" in text
