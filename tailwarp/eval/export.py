@@ -15,12 +15,13 @@ observation normaliser is inside) and return the deterministic action (the Gauss
 
 from __future__ import annotations
 
+import contextlib
 import json
+import logging
 import warnings
 from pathlib import Path
 from types import SimpleNamespace
 
-import torch
 
 from .policy import (actor_group_dims, build_actor, checkpoint_infos, cfg_get, load_checkpoint,
                      resolve_checkpoints)
@@ -32,6 +33,20 @@ def _runner_shim(actor):
     return SimpleNamespace(alg=SimpleNamespace(get_policy=lambda: actor))
 
 
+@contextlib.contextmanager
+def _quiet_loggers(*names: str):
+    """The ONNX exporter logs INFO passes and WARNINGs about torchvision ops (visible under Hydra): silence them."""
+    loggers = [logging.getLogger(n) for n in names]
+    levels = [lg.level for lg in loggers]
+    for lg in loggers:
+        lg.setLevel(logging.ERROR)
+    try:
+        yield
+    finally:
+        for lg, lv in zip(loggers, levels):
+            lg.setLevel(lv)
+
+
 def export_actor(actor, out_dir: Path) -> dict[str, Path]:
     """Write ``policy.onnx`` (+ ``.data``) and ``policy.pt`` for an rsl_rl actor; returns the paths."""
     from rsl_rl.runners import OnPolicyRunner
@@ -39,7 +54,7 @@ def export_actor(actor, out_dir: Path) -> dict[str, Path]:
     out_dir = Path(out_dir)
     out_dir.mkdir(parents=True, exist_ok=True)
     shim = _runner_shim(actor)
-    with warnings.catch_warnings():
+    with warnings.catch_warnings(), _quiet_loggers("onnx_ir", "onnxscript", "torch.onnx"):
         warnings.simplefilter("ignore")  # torch.jit deprecation notes; torch.onnx's exporter is chatty
         OnPolicyRunner.export_policy_to_jit(shim, str(out_dir), filename="policy.pt")
         OnPolicyRunner.export_policy_to_onnx(shim, str(out_dir), filename="policy.onnx")

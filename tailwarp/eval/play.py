@@ -120,7 +120,14 @@ def render_qpos(mjm, qpos: np.ndarray, track_body: int, width: int = 640, height
     cam.trackbodyid = int(track_body)
     cam.distance, cam.elevation, cam.azimuth = distance, elevation, azimuth
     frames = []
-    with mujoco.Renderer(mjm, height=height, width=width) as renderer:
+    try:
+        renderer = mujoco.Renderer(mjm, height=height, width=width)
+    except Exception as e:  # a GL stack that MUJOCO_GL names but this machine lacks
+        gl = os.environ.get("MUJOCO_GL", "")
+        hint = " (needs the system package libosmesa6)" if gl == "osmesa" else ""
+        raise RuntimeError(f"MuJoCo cannot render off-screen with MUJOCO_GL={gl!r}{hint}: {e}. "
+                           "Unset MUJOCO_GL to let tailwarp pick a working backend (EGL, then OSMesa).") from e
+    with renderer:
         for q in np.asarray(qpos, dtype=float):
             data.qpos[:] = q
             mujoco.mj_forward(mjm, data)
