@@ -206,11 +206,6 @@ def test_mode_eval_several_checkpoints_one_figure(tmp_path, compose_cfg):
     cfg = compose_cfg("task=aerial", "robot=none", "device=cpu", "mode=eval", f"out={tmp_path / 'cmp'}")
     a = fresh_checkpoint(cfg, tmp_path / "runA" / "model_0.pt")
     b = fresh_checkpoint(cfg, tmp_path / "runB" / "model_0.pt")
-    from omegaconf import OmegaConf
-
-    # checkpoint=[A,B] is a list: go through a schema-free copy of the config (the schema types
-    # `checkpoint` as Optional[str] until the CLI accepts lists)
-    cfg = OmegaConf.create(OmegaConf.to_container(cfg))
     cfg.checkpoint = [str(a), str(b)]
     out = run_eval(cfg, {"aerial": {"heights_m": [1.5], "angles_deg": [105.0], "horizon_s": 1.0}})
     subs = sorted(p.name for p in out.iterdir() if p.is_dir())
@@ -220,3 +215,17 @@ def test_mode_eval_several_checkpoints_one_figure(tmp_path, compose_cfg):
     assert (out / "aerial_rotation.png").is_file()
     md = (out / "results.md").read_text()
     assert "none:runA/model_0" in md and "none:runB/model_0" in md
+
+
+def test_eval_settings_nested_flat_and_unknown():
+    from tailwarp.eval.protocols import EvalSettings
+
+    s = EvalSettings.from_mapping({"grid_step_Ns": 25, "turn": {"speeds_mps": [4.5]}, "x_axis": False})
+    assert s.balance.grid_step_Ns == 25.0 and s.turn.speeds_mps == (4.5,) and s.balance.x_axis is False
+    J = s.balance.impulses()
+    assert len(J) == 49 and np.all(np.linalg.norm(J, axis=1) <= 100 + 1e-9) and np.all(J[:, 0] == 0)
+    assert EvalSettings().num_scenarios("aerial") == 12 and EvalSettings().num_scenarios("turn") == 4
+    with pytest.raises(KeyError, match="grid_stp"):
+        EvalSettings.from_mapping({"grid_stp": 1})
+    with pytest.raises(KeyError, match="eval.turn.horizon_s"):
+        EvalSettings.from_mapping({"turn": {"horizon_s": 1}})

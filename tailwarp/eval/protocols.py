@@ -77,19 +77,34 @@ class EvalSettings:
 
     @classmethod
     def from_mapping(cls, m: dict | None) -> "EvalSettings":
-        """Overrides ``{"turn": {...}, "aerial": {...}, "balance": {...}}``; unknown keys raise ``KeyError``."""
+        """Overrides, nested ``{"balance": {"grid_step_Ns": 25}}`` or flat ``{"grid_step_Ns": 25}``
+        (every setting name belongs to one protocol). Unknown names raise ``KeyError``."""
         s = cls()
-        for task, values in (m or {}).items():
-            if not hasattr(s, task):
-                raise KeyError(f"eval.{task}: unknown protocol (turn, aerial, balance)")
-            node = getattr(s, task)
-            names = {f.name for f in fields(node)}
-            for key, value in (values or {}).items():
-                if key not in names:
-                    raise KeyError(f"eval.{task}.{key}: unknown setting (known: {sorted(names)})")
-                default = getattr(node, key)
-                setattr(node, key, tuple(value) if isinstance(default, tuple) else type(default)(value))
+        owner = {f.name: task for task in ("turn", "aerial", "balance") for f in fields(getattr(s, task))}
+        for key, value in (m or {}).items():
+            if key in ("turn", "aerial", "balance"):
+                for sub, v in (value or {}).items():
+                    s._set(key, sub, v)
+            elif key in owner:
+                s._set(owner[key], key, value)
+            else:
+                raise KeyError(f"eval.{key}: unknown evaluation setting (protocols: turn, aerial, balance; "
+                               f"settings: {sorted(owner)})")
         return s
+
+    def _set(self, task: str, key: str, value) -> None:
+        node = getattr(self, task)
+        names = {f.name for f in fields(node)}
+        if key not in names:
+            raise KeyError(f"eval.{task}.{key}: unknown setting (known: {sorted(names)})")
+        default = getattr(node, key)
+        if isinstance(default, tuple):
+            value = tuple(float(v) for v in (value if isinstance(value, (list, tuple)) else [value]))
+        elif isinstance(default, bool):
+            value = value if isinstance(value, bool) else str(value).lower() in ("1", "true", "yes")
+        else:
+            value = type(default)(value)
+        setattr(node, key, value)
 
     def for_task(self, task: str) -> dict:
         return asdict(getattr(self, task))
