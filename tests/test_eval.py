@@ -203,15 +203,22 @@ def test_mode_eval_fresh_policy_writes_every_file(tmp_path, compose_cfg, task):
 def test_mode_eval_several_checkpoints_one_figure(tmp_path, compose_cfg):
     from tailwarp.eval import run_eval
 
-    cfg = compose_cfg("task=aerial", "robot=none", "device=cpu", "mode=eval", f"out={tmp_path / 'cmp'}")
-    a = fresh_checkpoint(cfg, tmp_path / "runA" / "model_0.pt")
-    b = fresh_checkpoint(cfg, tmp_path / "runB" / "model_0.pt")
+    from omegaconf import OmegaConf
+
+    train_cfg = compose_cfg("task=aerial", "robot=none", "device=cpu")
+    a = fresh_checkpoint(train_cfg, tmp_path / "runA" / "model_0.pt")
+    b = fresh_checkpoint(train_cfg, tmp_path / "runB" / "model_0.pt")
+    (tmp_path / "runA" / "config.yaml").write_text(OmegaConf.to_yaml(train_cfg))  # as the runner writes it
+    # the command line names another robot: each checkpoint's own robot is used (runA: its run's
+    # config.yaml; runB: infos["robot"] -> conf/robot/none.yaml)
+    cfg = compose_cfg("task=aerial", "robot=widowx", "device=cpu", "mode=eval", f"out={tmp_path / 'cmp'}")
     cfg.checkpoint = [str(a), str(b)]
     out = run_eval(cfg, {"aerial": {"heights_m": [1.5], "angles_deg": [105.0], "horizon_s": 1.0}})
     subs = sorted(p.name for p in out.iterdir() if p.is_dir())
     assert subs == ["none_runA_model_0", "none_runB_model_0"]
     for s in subs:
-        assert set(json.loads((out / s / "metrics.json").read_text())) == KEYS["aerial"]
+        m = json.loads((out / s / "metrics.json").read_text())
+        assert set(m) == KEYS["aerial"] and m["robot"] == "none"
     assert (out / "aerial_rotation.png").is_file()
     md = (out / "results.md").read_text()
     assert "none:runA/model_0" in md and "none:runB/model_0" in md

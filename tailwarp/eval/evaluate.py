@@ -63,11 +63,13 @@ def checkpoint_config(cfg, path: Path, ckpt: dict):
     with open_dict(cfg):
         if run_cfg_path.is_file():
             run_cfg = OmegaConf.load(run_cfg_path)
-            for key in ("robot", "sim", "agent"):
-                if key in run_cfg and run_cfg[key] is not None:
+            for key in ("robot", "sim"):  # untyped groups: replaced whole (no keys of the user's robot left)
+                if run_cfg.get(key) is not None:
                     cfg[key] = run_cfg[key]
-            if cfg_get(run_cfg, "task.name") == task and "stage" in run_cfg:
-                cfg["stage"] = run_cfg["stage"]
+            keys = ["agent"] + (["stage"] if cfg_get(run_cfg, "task.name") == task else [])
+            for key in keys:  # typed by the schema: merged, so the schema checks the values
+                if run_cfg.get(key) is not None:
+                    cfg[key] = OmegaConf.merge(cfg[key], run_cfg[key]) if cfg.get(key) is not None else run_cfg[key]
         else:
             robot = checkpoint_robot(path, ckpt, None)
             if robot is not None and robot != robot_label(cfg):
