@@ -12,6 +12,7 @@ This layer knows nothing about robots, tasks or RL.
 
 from __future__ import annotations
 
+import os
 from dataclasses import dataclass
 
 import mujoco
@@ -19,9 +20,10 @@ import mujoco_warp as mjw
 import torch
 import warp as wp
 
-wp.config.quiet = True  # no per-module load lines; set TAILWARP_WARP_VERBOSE=1 to see them
-if __import__("os").environ.get("TAILWARP_WARP_VERBOSE"):
-    wp.config.quiet = False
+# No per-module "load on device" lines (hundreds per process); TAILWARP_WARP_VERBOSE=1 shows them.
+if not os.environ.get("TAILWARP_WARP_VERBOSE"):
+    wp.config.quiet = True
+    wp.config.log_level = max(wp.config.log_level, wp.LOG_WARNING)
 
 
 # Overflow bits that only say the solver stopped at its iteration cap: the state is still valid.
