@@ -1,0 +1,25 @@
+#!/usr/bin/env bash
+# One round of GPU training: several runs side by side on one GPU, each resumed if its folder exists.
+# On the GPU machine, after `. .devkit/b/env.sh`:
+#   BUDGET=480 NUM_ENVS=4096 bash scripts/gpu/train_round.sh task:robot:stage:iterations[:override,override] ...
+# Every run stops at its max_iterations or after BUDGET seconds (SIGINT; checkpoints every 25 iterations),
+# and is resumed in place by the next round. Logs go to $OUT/logs.tgz, runs to $OUT/run-*.tgz.
+set -u
+BUDGET=${BUDGET:-480}; NUM_ENVS=${NUM_ENVS:-4096}; RUN_ROOT=${RUN_ROOT:-runs}
+mkdir -p "$OUT/logs"
+pids=()
+for job in "$@"; do
+  IFS=: read -r task robot stage iters extra <<< "$job"
+  dir="$RUN_ROOT/$task/$robot/stage$stage"
+  resume=false; ls "$dir"/*/manifest.json >/dev/null 2>&1 && resume=true
+  log="$OUT/logs/$task-$robot-s$stage.log"
+  echo "[round] $task/$robot/stage$stage iterations=$iters resume=$resume extra=${extra:-}"
+  timeout -s INT "$BUDGET" python -m tailwarp task="$task" robot="$robot" stage="$stage" device=cuda \
+    num_envs="$NUM_ENVS" max_iterations="$iters" run_root="$RUN_ROOT" resume=$resume \
+    agent.save_interval=25 ${extra//,/ } > "$log" 2>&1 &
+  pids+=($!)
+done
+for p in "${pids[@]}"; do wait "$p"; echo "[round] pid $p exit $?"; done
+for f in "$OUT"/logs/*.log; do echo "== $f"; tail -n 4 "$f"; done
+python scripts/gpu/pack_runs.py "$RUN_ROOT" "$OUT"
+tar czf "$OUT/logs.tgz" -C "$OUT" logs && rm -rf "$OUT/logs"
