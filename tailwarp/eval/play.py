@@ -230,7 +230,7 @@ def run_play(cfg, seconds: float | None = None, settings=None, width: int = 640,
     """
     import torch
 
-    from .evaluate import _resolve_device, checkpoint_config, robot_label
+    from .evaluate import _check_layout, _resolve_device, checkpoint_config, robot_label
     from .policy import _user_path, build_actor, cfg_get, load_checkpoint, policy_fn, resolve_checkpoints, to_plain
     from .protocols import EvalSettings, eval_task_config
 
@@ -254,6 +254,7 @@ def run_play(cfg, seconds: float | None = None, settings=None, width: int = 640,
     torch.manual_seed(seed)
     env = make_env(ecfg, num_envs=1, device=_resolve_device(str(cfg_get(cfg, "device", "auto"))), seed=seed)
     try:
+        _check_layout(path, ckpt, env)
         actor, _ = build_actor(ckpt, ecfg, obs=env.get_observations().to("cpu"))
         actor = actor.to(env.device)
         steps, what = _setup_scenario(env, task, settings)
