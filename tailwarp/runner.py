@@ -23,6 +23,7 @@ import gc
 import io
 import os
 import random
+import re
 import statistics
 import sys
 import time
@@ -352,16 +353,80 @@ def _resolve_resume(cfg: DictConfig, run_root: Path, task: str, robot: str, stag
         run, ckpt = path.parent, path
     else:
         raise TrainError(f"resume={cfg.resume}: no run folder or checkpoint at {path}")
-    m = read_manifest(run)
-    if m is None:
+    if read_manifest(run) is None:
         raise TrainError(f"resume={cfg.resume}: {run} is not a tailwarp run folder (no manifest.json)")
-    want = {"task": task, "robot": robot, "stage": stage}
-    have = {"task": m.get("task"), "robot": m.get("robot"), "stage": m.get("stage")}
-    if want != have:
-        fix = " ".join(f"{k}={have[k]}" for k in want if want[k] != have[k])
-        raise TrainError(f"resume={cfg.resume}: that run is task={have['task']} robot={have['robot']} "
-                         f"stage={have['stage']}; add {fix}")
     return run, ckpt
+
+
+def _current_overrides() -> list[str]:
+    try:
+        from hydra.core.hydra_config import HydraConfig
+
+        if HydraConfig.initialized():
+            return list(HydraConfig.get().overrides.task)
+    except Exception:  # noqa: BLE001
+        pass
+    return []
+
+
+def _sets_max_iterations(cfg: DictConfig) -> bool:
+    """Whether this invocation asks for a target (max_iterations=N on its command line)."""
+    current = _current_overrides()
+    if not current:
+        return cfg.get("max_iterations") is not None
+    return any(re.match(r"^[+~]*max_iterations=", o) for o in current)
+
+
+def resume_overrides(original: list[str], current: list[str]) -> list[str]:
+    """The command line of a resumed run: the run's own overrides (from its manifest) without the
+    per-invocation keys (RUNTIME_KEYS), then this invocation's; for a key given twice the later wins."""
+    from hydra.core.override_parser.overrides_parser import OverridesParser
+
+    parser = OverridesParser.create()
+    merged: dict[str, str] = {}
+    for lines, drop_runtime in ((original, True), (current, False)):
+        for line in lines:
+            key = parser.parse_overrides([line])[0].key_or_group
+            if drop_runtime and key.split(".")[0] in RUNTIME_KEYS:
+                continue
+            merged.pop(key, None)
+            merged[key] = line
+    return list(merged.values())
+
+
+def _compose(overrides: list[str]) -> DictConfig:
+    """Compose conf/config.yaml with Hydra's compose API (inside a running Hydra app or outside)."""
+    from hydra import compose, initialize_config_dir
+    from hydra.core.global_hydra import GlobalHydra
+
+    from tailwarp.config import CONF_DIR
+
+    if GlobalHydra.instance().is_initialized():
+        return compose(config_name="config", overrides=overrides)
+    with initialize_config_dir(config_dir=str(CONF_DIR), version_base="1.3", job_name="tailwarp"):
+        return compose(config_name="config", overrides=overrides)
+
+
+def resume_config(cfg: DictConfig, run_dir: Path) -> DictConfig:
+    """The config a resumed run continues with: composed from the run's recorded overrides with this
+    command line's on top, so ``resume=PATH`` alone continues with the run's own settings."""
+    from tailwarp.config import validate_config
+
+    manifest = read_manifest(run_dir) or {}
+    overrides = resume_overrides(list(manifest.get("overrides") or []), _current_overrides())
+    if not _current_overrides():  # called without Hydra's record of the command line (API use)
+        return cfg
+    try:
+        new = _compose(overrides)
+    except Exception as e:  # noqa: BLE001
+        raise TrainError(f"resume: the run's recorded overrides no longer compose ({str(e).strip().splitlines()[0]})") from None
+    validate_config(new)
+    want = {"task": manifest.get("task"), "robot": manifest.get("robot"), "stage": manifest.get("stage")}
+    have = {"task": task_name(new), "robot": robot_label(new), "stage": stage_index(new)}
+    if want != have:
+        diff = ", ".join(f"{k}={want[k]} (not {have[k]})" for k in want if want[k] != have[k])
+        raise TrainError(f"resume={cfg.resume}: that run is {diff}; drop the override or resume another run")
+    return new
 
 
 def _resolve_init_from(cfg: DictConfig, run_root: Path, task: str, robot: str, stage: int) -> Path | None:
@@ -416,8 +481,6 @@ def train(cfg: DictConfig, env_factory: Callable[[DictConfig], Any] | None = Non
     ``env_factory(cfg)`` builds the env (default ``tailwarp.env.make_env``).
     """
     dist = DistInfo.from_env()
-    device = resolve_device(cfg.device, dist)
-    seed = int(cfg.seed) + dist.rank
     task, robot, stage = task_name(cfg), robot_label(cfg), stage_index(cfg)
     run_root = resolve_path(cfg.run_root)
 
@@ -426,11 +489,18 @@ def train(cfg: DictConfig, env_factory: Callable[[DictConfig], Any] | None = Non
     start_ckpt, start_path, run_dir = None, None, None
     if resuming:
         run_dir, start_path = _resolve_resume(cfg, run_root, task, robot, stage)
+        cfg = resume_config(cfg, run_dir)
+        task, robot, stage = task_name(cfg), robot_label(cfg), stage_index(cfg)
     else:
         start_path = _resolve_init_from(cfg, run_root, task, robot, stage)
+    device = resolve_device(cfg.device, dist)
+    seed = int(cfg.seed) + dist.rank
     if start_path is not None:
         start_ckpt = load_policy_checkpoint(start_path)
-    total = resolve_max_iterations(cfg)
+    if resuming and not _sets_max_iterations(cfg):  # continue to the run's own target
+        total = int((read_manifest(run_dir) or {}).get("max_iterations") or resolve_max_iterations(cfg))
+    else:
+        total = resolve_max_iterations(cfg)
     start = ckpt_io.checkpoint_iterations(start_ckpt) if resuming else 0
     if resuming and start >= total:
         raise TrainError(

@@ -113,10 +113,36 @@ def test_resume_true_continues_the_newest_run_in_place(tmp_path):
     assert again == first and _manifest(first)["iterations_done"] == 3
     with pytest.raises(TrainError, match=r"already has 3 iterations.*max_iterations=N with N > 3"):
         _train(tmp_path, "resume=true", "max_iterations=3")
-    with pytest.raises(TrainError, match=r"that run is task=turn robot=widowx stage=1; add robot=widowx"):
+    with pytest.raises(TrainError, match=r"that run is robot=widowx \(not none\)"):
         _train(tmp_path, "robot=none", f"resume={first}", "max_iterations=9")
     with pytest.raises(TrainError, match=r"resume=true continues the newest run in .*aerial/widowx/stage1"):
         _train(tmp_path, "task=aerial", "resume=true")
+
+
+def test_resume_path_alone_continues_with_the_runs_own_settings(tmp_path):
+    """resume=PATH needs no other override: the run's recorded command line (robot, num_envs, seed,
+    network sizes, ...) is composed again; max_iterations defaults to the run's own target."""
+    run = _train(tmp_path, "robot=none", "seed=4", "num_envs=6", "max_iterations=2")
+    m = _manifest(run)
+    m["max_iterations"] = 3  # as if the run had been stopped early (a crash): its target is 3
+    (run / "manifest.json").write_text(json.dumps(m))
+    again = train(compose(f"resume={run}"), env_factory=dummy_env.make_env)
+    assert again == run
+    env = dummy_env.INSTANCES[-1]
+    assert (env.num_envs, env.num_actions, env.cfg.seed) == (6, 12, 4)
+    m = _manifest(run)
+    assert m["iterations_done"] == 3 and m["finished"] and m["resumes"][0]["changed"] == {}
+    with pytest.raises(TrainError, match="already has 3 iterations"):
+        train(compose(f"resume={run}"), env_factory=dummy_env.make_env)
+
+
+def test_resume_overrides():
+    from tailwarp.runner import resume_overrides
+
+    assert resume_overrides(
+        ["debug=tiny", "robot=none", "num_envs=8", "max_iterations=3", "run_root=/a", "+x.y=1", "init_from=/c"],
+        ["resume=/a/run", "num_envs=16", "+x.y=2"],
+    ) == ["debug=tiny", "robot=none", "resume=/a/run", "num_envs=16", "+x.y=2"]
 
 
 def test_stage_2_starts_from_the_newest_finished_stage_1_run(tmp_path):
