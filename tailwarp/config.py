@@ -100,7 +100,6 @@ class StageConfig:
     """``stage``: which stage of a task this run is and where its starting policy comes from."""
 
     index: int = 1  # read by tailwarp.env to pick the task's per-stage settings (task.stages.<index>)
-    id: int = 1  # the same number (conf/stage/*.yaml: ``id: ${.index}``), kept for code that reads ``stage.id``
     # Where the starting policy comes from when the top-level ``init_from`` is null:
     # null = a fresh policy; "previous_stage" = the newest finished run of stage index-1
     # of the same task and robot (actor + critic with normalizers; optimizer and iteration fresh).

@@ -126,7 +126,8 @@ def load_policy_checkpoint(path: str | os.PathLike, map_location: str | torch.de
 
 def resolve_checkpoint(cfg: DictConfig) -> Path:
     """The checkpoint ``cfg.checkpoint`` names for eval/play/export_policy: a file; a run folder (its
-    checkpoint); or null, the newest finished run of cfg's task/robot/stage under ``run_root``."""
+    checkpoint); or null, the newest finished run of cfg's task/robot/stage under ``run_root``, else the
+    shipped policy ``<run_root>/zoo/<task>-<robot>/`` (see scripts/make_zoo.py)."""
     if cfg.get("checkpoint"):
         path = resolve_path(cfg.checkpoint)
         if path.is_dir():
@@ -136,14 +137,26 @@ def resolve_checkpoint(cfg: DictConfig) -> Path:
         return path
     task, robot, stage = task_name(cfg), robot_label(cfg), stage_index(cfg)
     run_root = resolve_path(cfg.run_root)
-    run = find_latest_run(run_root, task, robot, stage, finished=True)
+    run = find_latest_run(run_root, task, robot, stage, finished=True) or zoo_policy(run_root, task, robot, stage)
     if run is None:
         raise TrainError(
             f"checkpoint=null looks for the newest finished run in {stage_dir(run_root, task, robot, stage)}/ "
-            f"and found none; train one (python -m tailwarp task={task} robot={robot} stage={stage}) "
-            "or pass checkpoint=PATH"
+            f"and a shipped policy in {zoo_dir(run_root, task, robot)}/, and found neither; train one "
+            f"(python -m tailwarp task={task} robot={robot} stage={stage}) or pass checkpoint=PATH"
         )
     return run_checkpoint(run)
+
+
+def zoo_dir(run_root: str | os.PathLike, task: str, robot: str) -> Path:
+    """Where a shipped policy of ``task``/``robot`` lives: ``<run_root>/zoo/<task>-<robot>/``."""
+    return Path(run_root) / "zoo" / f"{task}-{robot}"
+
+
+def zoo_policy(run_root: str | os.PathLike, task: str, robot: str, stage: int) -> Path | None:
+    """The shipped policy folder of ``task``/``robot`` if its manifest says it is of ``stage``, else None."""
+    folder = zoo_dir(run_root, task, robot)
+    m = read_manifest(folder) or {}
+    return folder if m and int(m.get("stage", 1)) == int(stage) else None
 
 
 def check_layout(ckpt: dict, layout: dict, source: str | os.PathLike) -> None:

@@ -50,7 +50,7 @@ def test_default_config_validates():
 def test_stage_2_as_typed_on_the_command_line():
     cfg = compose("task=turn", "robot=widowx", "stage=2")
     validate_config(cfg)
-    assert cfg.stage.index == 2 and cfg.stage.id == 2 and cfg.stage.init_from == "previous_stage"
+    assert cfg.stage.index == 2 and cfg.stage.init_from == "previous_stage"
     assert cfg.curriculum == compose("stage='2'", "curriculum=turn_stage2").curriculum
 
 

@@ -189,3 +189,16 @@ def test_survival_rates_and_training_region():
 def test_interp_refuses_extrapolation():
     with pytest.raises(ValueError, match="outside"):
         M.interp_at([0.0, 1.0], [0.0, 1.0], 1.5)
+
+
+def test_turn_trace_that_fell_before_the_command_has_no_ideal_path():
+    import math
+
+    from tailwarp.eval.records import TurnTrace
+
+    t = np.arange(0, 0.35, 0.02)
+    tr = TurnTrace(speed_mps=4.5, t=t, xy=np.zeros((len(t), 2)), yaw=np.zeros(len(t)), t_cmd=3.0,
+                   heading_before_rad=0.0, heading_after_rad=math.radians(135), fell_at_s=0.34)
+    assert all(math.isnan(v) for v in tr.metrics().values())
+    rows = tr.sampled()
+    assert np.isnan(rows["ideal_x"]).all() and len(rows["t"]) == len(rows["x"]) > 0

@@ -1,7 +1,6 @@
 # Training stage 2 of the task (the turn task has two; aerial and balance only stage 1).
-# index: read by tailwarp.env to pick the task's per-stage settings (task.stages.<index>); id: the same number.
+# index: read by tailwarp.env to pick the task's per-stage settings (task.stages.<index>)
 index: 2
-id: ${.index}
 # Start from the newest *finished* stage-1 run of the same task and robot
 # (<run_root>/<task>/<robot>/stage1/*, manifest "finished": true, the checkpoint it names). Actor and critic
 # are loaded with their observation normalizers; the optimizer and the iteration counter start fresh.

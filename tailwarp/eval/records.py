@@ -32,7 +32,10 @@ class TurnTrace:
     fell_at_s: float | None = None  # first physical failure, if any (the trace ends there)
 
     def ideal_xy(self, t=None) -> np.ndarray:
+        """The ideal path at times `t` ([T, 2]); NaN when the robot fell before the command."""
         t = self.t if t is None else t
+        if self.t[-1] < self.t_cmd:
+            return np.full((len(np.atleast_1d(t)), 2), np.nan)
         p_cmd = M.interp_at(self.t, self.xy, self.t_cmd)
         return M.ideal_turn_path(t, self.t_cmd, p_cmd, self.speed_mps, self.heading_before_rad,
                                  self.heading_after_rad)
@@ -50,6 +53,8 @@ class TurnTrace:
         """Rows every ``period_s`` from ``before_s`` before the command to the end; ``t`` is time since
         the command. Keys: ``t, x, y, yaw, ideal_x, ideal_y`` (the CSV columns)."""
         t0 = max(self.t[0], self.t_cmd - before_s)
+        if self.t[-1] < t0:  # fell before the window: keep the whole (short) trace
+            t0 = self.t[0]
         k0 = math.ceil((t0 - self.t_cmd) / period_s - 1e-9)
         k1 = math.floor((self.t[-1] - self.t_cmd) / period_s + 1e-9)
         ts = self.t_cmd + period_s * np.arange(k0, k1 + 1)

@@ -1,0 +1,39 @@
+"""Every shipped policy (runs/zoo/<task>-<robot>/) loads on the CPU and runs one evaluation episode."""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+import pytest
+
+REPO = Path(__file__).resolve().parents[1]
+ZOO = sorted(p.parent for p in (REPO / "runs" / "zoo").glob("*/manifest.json"))
+# one short scenario per task: one speed / one drop / one push
+ONE_EPISODE = {
+    "turn": {"speeds_mps": [4.5], "command_time_s": 0.4, "after_s": 1.0},
+    "aerial": {"heights_m": [1.5], "angles_deg": [105.0], "horizon_s": 1.0},
+    "balance": {"grid_step_Ns": 100.0, "max_impulse_Ns": 100.0, "x_axis": False, "impulse_time_s": 0.2, "window_s": 1.0},
+}
+
+
+def test_the_zoo_ships_every_trained_policy():
+    names = {p.name for p in ZOO}
+    assert {"aerial-none", "aerial-widowx", "aerial-viperx", "balance-none", "balance-widowx", "turn-none", "turn-widowx"} <= names
+    for folder in ZOO:
+        assert (folder / "policy.pt").stat().st_size < 4e6  # small enough to ship
+        assert (folder / "eval" / "metrics.json").is_file()  # shipped with its evaluation
+
+
+@pytest.mark.parametrize("folder", ZOO, ids=[p.name for p in ZOO])
+def test_shipped_policy_runs_one_evaluation_episode(folder, tmp_path, compose_cfg):
+    from tailwarp.eval import run_eval
+
+    m = json.loads((folder / "manifest.json").read_text())
+    task, robot = m["task"], m["robot"]
+    cfg = compose_cfg(f"task={task}", f"robot={robot}", "device=cpu", "mode=eval", f"checkpoint={folder}",
+                      f"out={tmp_path}")
+    out = run_eval(cfg, {task: ONE_EPISODE[task]})
+    metrics = json.loads((out / "metrics.json").read_text())
+    assert metrics["task"] == task and metrics["robot"] == robot
+    assert metrics["checkpoint"].endswith("policy.pt")
