@@ -15,7 +15,7 @@ else
 TRAIN_ARGS ?= debug=short
 endif
 
-.PHONY: install test train clean
+.PHONY: install test train demo clean
 
 install: $(STAMP)
 
@@ -29,6 +29,14 @@ $(STAMP): pyproject.toml
 
 test: install
 	$(PY) -m pytest -q
+
+# `make demo`: the shipped policies (runs/zoo/) on the CPU: the aerial experiment of the paper for the
+# three robots (metrics, CSV, figure) and a video of the ViperX drop, into runs/demo/. About 2 minutes.
+demo: install
+	$(PY) -m tailwarp mode=eval task=aerial device=cpu \
+	  'checkpoint=[runs/zoo/aerial-none,runs/zoo/aerial-widowx,runs/zoo/aerial-viperx]' out=runs/demo/aerial
+	$(PY) -m tailwarp mode=play task=aerial robot=viperx device=cpu out=runs/demo/play
+	@echo "figures, metrics and video: runs/demo/ (results.md, aerial_rotation.png, play/aerial_viperx.mp4)"
 
 train: install
 	$(PY) -m tailwarp task=turn robot=widowx stage=1 $(TRAIN_ARGS)

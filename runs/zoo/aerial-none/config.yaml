@@ -1,0 +1,241 @@
+mode: train
+device: cuda
+num_envs: 4096
+max_iterations: 3000
+seed: 0
+run_root: /work/main/runs
+init_from: null
+resume: false
+checkpoint: null
+out: null
+eval: {}
+robot:
+  name: none
+  arm_locked: false
+  mjcf: robots/minicheetah/minicheetah.xml
+  legs:
+    nominal:
+      hip_abad: 0.0
+      hip: -0.8
+      knee: 1.6
+    kp: 17.0
+    kd: 0.4
+    torque_limit:
+      hip_abad: 17.0
+      hip: 17.0
+      knee: 26.0
+    armature:
+      hip_abad: 0.002268
+      hip: 0.002268
+      knee: 0.005484
+    damping: 0.01
+    frictionloss: 0.2
+  arm: null
+task:
+  rewards:
+    general:
+      joint_position:
+        fn: joint_pos_deviation
+        k: -4.0
+        params:
+          joints: legs
+      joint_velocity:
+        fn: joint_vel_sq
+        k: -0.005
+      torque:
+        fn: torque_sq
+        k: -0.002
+      smoothness:
+        fn: action_smoothness
+        k: -4.0
+    reward_factor: 0.02
+    combine: multiplicative
+    objective:
+      orientation:
+        fn: upright
+        k:
+          air: 5.0
+          ground: 5.0
+        params:
+          scale: 2.5
+      lin_vel:
+        fn: lin_vel_tracking
+        k:
+          air: 0.0
+          ground: 2.5
+        params:
+          scale: 5.0
+      base_height:
+        fn: base_height
+        k:
+          air: 0.0
+          ground: 5.0
+        params:
+          scale: 10.0
+    constraint:
+      foot_clearance:
+        fn: foot_clearance
+        k:
+          air: 0.0
+          ground: -100.0
+        params:
+          height_m: 0.0
+          swing_only: false
+      arm_position:
+        fn: arm_pos_deviation
+        k:
+          air: 0.0
+          ground: -150.0
+  name: aerial
+  max_iterations:
+    '1': 1500
+  episode_length_s: 3.0
+  action:
+    scale: 0.3
+    clip: 10.0
+  observations:
+    groups:
+      policy:
+      - joint_pos
+      - joint_vel
+      - base_ang_vel
+      - base_lin_vel
+      - base_orientation
+      - joint_pos_history
+      critic:
+      - joint_pos
+      - joint_vel
+      - base_ang_vel
+      - base_lin_vel
+      - base_orientation
+      - joint_pos_history
+    noise: null
+  commands:
+    kind: none
+  start:
+    kind: drop
+    height_m:
+    - 1.5
+    - 2.25
+    angle_deg:
+    - 90.0
+    - 120.0
+    axis: x
+    yaw_deg:
+    - -180.0
+    - 180.0
+    joint_noise_rad: 0.05
+  sections:
+    kind: base_height
+    threshold_m: 0.4
+  terminations:
+    time_out:
+      fn: episode_time_out
+      time_out: true
+    body_contact:
+      fn: nonfoot_ground_contact
+      penalty: -20.0
+    smoothness:
+      fn: constraint_exceeds
+      penalty: -20.0
+      params:
+        term: action_smoothness
+        limit: 2.0
+    torque:
+      fn: constraint_exceeds
+      penalty: -20.0
+      params:
+        term: torque_sq
+        limit: 180.0
+        params:
+          joints: legs
+    joint_position:
+      fn: constraint_exceeds
+      penalty: -20.0
+      params:
+        term: joint_pos_deviation
+        limit: 5.0
+        params:
+          joints: legs
+  stages:
+    '1': {}
+stage:
+  index: 1
+  init_from: null
+curriculum:
+  name: none
+agent:
+  num_steps_per_env: 24
+  save_interval: 25
+  obs_groups:
+    actor:
+    - policy
+    critic:
+    - critic
+  algorithm:
+    class_name: PPO
+    num_learning_epochs: 5
+    num_mini_batches: 4
+    clip_param: 0.2
+    gamma: 0.99
+    lam: 0.95
+    value_loss_coef: 1.0
+    entropy_coef: 0.01
+    learning_rate: 0.001
+    max_grad_norm: 1.0
+    optimizer: adam
+    use_clipped_value_loss: true
+    schedule: adaptive
+    desired_kl: 0.01
+    normalize_advantage_per_mini_batch: false
+    use_mixed_precision: false
+    rnd_cfg: null
+    symmetry_cfg: null
+    grad_reduce_bucket_mb: 25.0
+    share_cnn_encoders: false
+  actor:
+    class_name: MLPModel
+    hidden_dims:
+    - 512
+    - 256
+    - 128
+    activation: elu
+    obs_normalization: true
+    distribution_cfg:
+      class_name: GaussianDistribution
+      init_std: 0.5
+      std_range:
+      - 1.0e-06
+      - 1000000.0
+      std_type: scalar
+      learn_std: true
+  critic:
+    class_name: MLPModel
+    hidden_dims:
+    - 512
+    - 256
+    - 128
+    activation: elu
+    obs_normalization: true
+    distribution_cfg: null
+  logger: tensorboard
+  run_name: null
+  check_for_nan: true
+  torch_compile_mode: null
+sim:
+  timestep: 0.005
+  control_dt: 0.02
+  integrator: implicitfast
+  solver: newton
+  iterations: 20
+  ls_iterations: 50
+  cone: elliptic
+  impratio: 10
+  floor_friction: 0.8
+  floor_solref:
+  - 0.02
+  - 1.0
+  nconmax: 32
+  njmax: 128
+  max_bad_fraction: 0.05
+  max_abs_qvel: 1000.0
