@@ -27,6 +27,9 @@ resume: false          # true = continue the newest run of this task/robot/stage
 checkpoint: null       # eval / play / export_policy: null = newest finished run's checkpoint; PATH = a run folder or
                        # file; eval also takes a list: checkpoint=[runs/a,runs/b]
 out: null              # where export, export_policy and eval write (mode-specific default when null)
+bench:                 # mode=bench (tailwarp/bench.py)
+  steps: 200           # timed env steps and physics graph launches
+  train_iterations: 5  # timed PPO iterations (collection + update); 0 skips the training figure
 eval: {}               # mode=eval / play settings (tailwarp.eval, docs/evaluation.md), e.g. +eval.grid_step_Ns=25
 
 hydra:

@@ -61,9 +61,8 @@ def _gpu_memory(device: torch.device) -> dict[str, float]:
 
 
 def run_bench(cfg: DictConfig) -> dict:
-    bench = cfg.get("bench") or {}
-    steps = int(bench.get("steps", 200))
-    train_iterations = int(bench.get("train_iterations", 5))
+    steps = int(cfg.bench.steps)
+    train_iterations = int(cfg.bench.train_iterations)
     env = make_env(cfg)
     dev, n = env.device, env.num_envs
     print(f"[bench] robot={cfg.robot.name} task={cfg.task.name} num_envs={n} device={dev} "

@@ -107,6 +107,14 @@ class StageConfig:
 
 
 @dataclass
+class BenchConfig:
+    """``bench``: how long mode=bench measures (tailwarp/bench.py)."""
+
+    steps: int = 200  # timed env steps (and physics graph launches)
+    train_iterations: int = 5  # timed PPO iterations (collection + update); 0 skips the training figure
+
+
+@dataclass
 class TailwarpConfig:
     """The top level of the composed config."""
 
@@ -122,6 +130,7 @@ class TailwarpConfig:
     out: Optional[str] = None
     # Settings of mode=eval/play (tailwarp.eval's EvalSettings), e.g. +eval.grid_step_Ns=25.
     eval: Dict[str, Any] = field(default_factory=dict)
+    bench: BenchConfig = field(default_factory=BenchConfig)
     robot: Any = None
     task: Any = None
     stage: StageConfig = field(default_factory=StageConfig)

@@ -190,3 +190,19 @@ def test_observation_terms_shapes_and_frames():
     cmd = obs("velocity_heading_command")
     assert cmd[0, 0].item() == 2.0
     assert cmd[0, 2].item() == pytest.approx(6.0 - 2 * math.pi, abs=1e-5)  # heading error wrapped
+
+
+def test_observation_noise_only_on_the_policy_group():
+    from tailwarp.managers import ObservationManager
+
+    env = fake_env(n=64)
+    env.state.joint_vel[:] = 1.0
+    mgr = ObservationManager(env, {"policy": ["joint_vel"], "critic": ["joint_vel"]}, {"joint_vel": 0.5},
+                             torch.Generator().manual_seed(0))
+    obs = mgr.compute()
+    assert torch.equal(obs["critic"], torch.ones(64, 18))
+    noise = obs["policy"] - 1.0
+    assert noise.abs().max() <= 0.5 and noise.abs().max() > 0.4 and noise.std() > 0.2
+    assert mgr.layout == {"policy": [["joint_vel", 18]], "critic": [["joint_vel", 18]]}
+    with pytest.raises(TermConfigError, match="not observed"):
+        ObservationManager(env, {"policy": ["joint_vel"]}, {"joint_pos": 0.1}, torch.Generator())
