@@ -18,6 +18,8 @@ from __future__ import annotations
 
 import torch
 
+from tailwarp.tasks.sampling import random_sign, uniform
+
 KINDS = ("none", "velocity", "heading_turn")
 
 
@@ -39,8 +41,7 @@ class Commands:
         self.turn_window_steps = int(cfg.get("turn_window_steps", 1) or 1)
 
     def _uniform(self, lo_hi, n: int) -> torch.Tensor:
-        lo, hi = (float(v) for v in lo_hi)
-        return lo + (hi - lo) * torch.rand(n, device=self.device, generator=self.generator)
+        return uniform(lo_hi, n, self.generator, self.device)
 
     def resample(self, mask: torch.Tensor, start_yaw: torch.Tensor) -> None:
         """New commands for the worlds in `mask [N] bool` (values for all worlds are drawn, then blended)."""
@@ -53,8 +54,7 @@ class Commands:
             vy = self._uniform(self.cfg.get("vy_mps", [0.0, 0.0]), n)
         angle, step = zero, torch.full((n,), -1, dtype=torch.long, device=self.device)
         if self.kind == "heading_turn":
-            sign = torch.where(torch.rand(n, device=self.device, generator=self.generator) < 0.5, -1.0, 1.0)
-            angle = sign * torch.deg2rad(self._uniform(self.cfg.turn_angle_deg, n))
+            angle = random_sign(n, self.generator, self.device) * torch.deg2rad(self._uniform(self.cfg.turn_angle_deg, n))
             first = int(round(float(self.cfg.run_s) / self.dt))
             offset = torch.randint(0, max(1, self.turn_window_steps), (n,), device=self.device, generator=self.generator)
             step = first + offset

@@ -14,6 +14,8 @@ from __future__ import annotations
 
 import torch
 
+from tailwarp.tasks.sampling import uniform
+
 
 class ImpulseEvent:
     def __init__(self, cfg, env, generator: torch.Generator):
@@ -30,8 +32,7 @@ class ImpulseEvent:
         self.random_pulses = True
 
     def _uniform(self, lo_hi, n):
-        lo, hi = (float(v) for v in lo_hi)
-        return lo + (hi - lo) * torch.rand(n, device=self.env.device, generator=self.generator)
+        return uniform(lo_hi, n, self.generator, self.env.device)
 
     def _sample_impulse(self, n: int) -> torch.Tensor:
         d = torch.randn(n, 3, device=self.env.device, generator=self.generator)

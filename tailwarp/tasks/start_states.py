@@ -13,6 +13,7 @@ from __future__ import annotations
 import torch
 
 from tailwarp.math3d import quat_from_axis_angle, quat_mul, yaw_quat
+from tailwarp.tasks.sampling import random_sign, uniform
 
 
 class StartStates:
@@ -34,8 +35,7 @@ class StartStates:
         self.axis = torch.tensor([1.0, 0.0, 0.0] if axis == "x" else [0.0, 1.0, 0.0], device=device)
 
     def _uniform(self, lo_hi, n: int) -> torch.Tensor:
-        lo, hi = (float(v) for v in lo_hi)
-        return lo + (hi - lo) * torch.rand(n, device=self.device, generator=self.generator)
+        return uniform(lo_hi, n, self.generator, self.device)
 
     def sample(self, n: int, height_m: torch.Tensor | None = None, angle_deg: torch.Tensor | None = None):
         """→ `(qpos [n, nq], qvel [n, nv], yaw [n])`. `height_m`/`angle_deg` fix the drop (evaluation)."""
@@ -51,8 +51,7 @@ class StartStates:
         else:
             h = self._uniform(cfg.height_m, n) if height_m is None else torch.as_tensor(height_m, device=self.device).float()
             if angle_deg is None:
-                sign = torch.where(torch.rand(n, device=self.device, generator=self.generator) < 0.5, -1.0, 1.0)
-                angle = sign * torch.deg2rad(self._uniform(cfg.angle_deg, n))
+                angle = random_sign(n, self.generator, self.device) * torch.deg2rad(self._uniform(cfg.angle_deg, n))
             else:
                 angle = torch.deg2rad(torch.as_tensor(angle_deg, device=self.device).float())
             tilt = quat_from_axis_angle(self.axis.expand(n, 3), angle)
