@@ -64,6 +64,9 @@ def test_objective_terms_known_values():
 
     env.state.tilt_rad[:] = torch.tensor([0.0, 1.0])
     assert r("upright", env).tolist() == pytest.approx([1.0, math.exp(-2.5)])
+    env.state.tilt_rad[:] = torch.tensor([0.0, 2.0])
+    assert r("upright", env)[1].item() == pytest.approx(math.exp(-10.0))
+    assert r("upright", env, power=1.0)[1].item() == pytest.approx(math.exp(-5.0))
     env.state.base_pos_w[:, 2] = torch.tensor([0.28, 0.18])
     assert r("base_height", env).tolist() == pytest.approx([1.0, math.exp(-1.0)], rel=1e-5)
 

@@ -28,7 +28,7 @@ rewards:
   reward_factor: 0.02
   combine: multiplicative
   objective:                    # Table III. The text adds r_w to r_pos but the table gives no r_w: omitted.
-    orientation: {fn: upright, k: {air: 5.0, ground: 5.0}, params: {scale: 2.5}}       # k_ori; angle(body z, world z), see rewards.upright
+    orientation: {fn: upright, k: {air: 5.0, ground: 5.0}, params: {scale: 2.5, power: 2.0}}  # k_ori; angle(body z, world z)^2 as the paper; power 1: a shaped variant (rewards.upright)
     lin_vel: {fn: lin_vel_tracking, k: {air: 0.0, ground: 2.5}, params: {scale: 5.0}}  # k_v, zero command
     base_height: {fn: base_height, k: {air: 0.0, ground: 5.0}, params: {scale: 10.0}}  # k_h
   constraint:

@@ -80,9 +80,13 @@ def foot_air_time(env, max_phase_s: float = 0.25, floor_s: float = 0.2) -> torch
 
 
 @register("reward")
-def upright(env, scale: float = 2.5) -> torch.Tensor:
-    """exp(−scale·angle(φ_z^world, φ_z^body)²) (Table III orientation: align the body z with world z)."""
-    return torch.exp(-scale * env.state.tilt_rad**2)
+def upright(env, scale: float = 2.5, power: float = 2.0) -> torch.Tensor:
+    """exp(−scale·angle(φ_z^world, φ_z^body)^power) (Table III orientation: align the body z with world z).
+
+    `power: 2` is the paper's form. At the drop angles (90–120°) it is worth only 0.002–0.00002, so it
+    says almost nothing until the body is nearly upright; `power: 1` (0.02–0.005 there) is a shaped
+    variant to try (not the paper's)."""
+    return torch.exp(-scale * env.state.tilt_rad**power)
 
 
 @register("reward")
