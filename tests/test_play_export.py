@@ -26,8 +26,8 @@ class TinyEnv(VecEnv):
     def get_observations(self):
         return TensorDict({g: torch.randn(N_ENVS, d) for g, d in GROUP_DIMS.items()}, batch_size=[N_ENVS])
 
-    def step(self, actions):  # pragma: no cover - never stepped here
-        raise NotImplementedError
+    def step(self, actions):  # pragma: no cover - exporting never steps the env
+        raise RuntimeError("this stand-in env only sizes the networks; it is never stepped")
 
 
 def _agent_cfg(actor_groups):

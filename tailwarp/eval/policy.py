@@ -174,7 +174,7 @@ def build_actor(ckpt: dict, cfg=None, obs: TensorDict | None = None):
     actor_cfg = to_plain(cfg_get(cfg, "agent.actor", {})) or {}
     cls = str(actor_cfg.get("class_name", "MLPModel"))
     if cls.split(".")[-1].split(":")[-1] != "MLPModel":
-        raise NotImplementedError(f"only MLPModel actors can be rebuilt from a checkpoint, got {cls}")
+        raise ValueError(f"only MLPModel actors can be rebuilt from a checkpoint, got {cls}")
     actor_groups = list(to_plain(cfg_get(cfg, "agent.obs_groups.actor", ["policy"])))
     layers = _linear_layers(sd)
     obs_dim = int(layers[0][1].shape[1])
