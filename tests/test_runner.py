@@ -242,7 +242,7 @@ def test_policy_helpers_for_eval(tmp_path):
     actions = policy(env.get_observations())
     assert actions.shape == (env.num_envs, env.num_actions)
     assert torch.equal(runner.alg._raw_actor.state_dict()["mlp.0.weight"], data["actor_state_dict"]["mlp.0.weight"])
-    with pytest.raises(TrainError, match="found none"):
+    with pytest.raises(TrainError, match="found neither"):
         resolve_checkpoint(compose(*TINY, f"run_root={tmp_path}", "robot=none"))
 
 
