@@ -122,6 +122,7 @@ class TailwarpConfig:
     device: str = "auto"
     num_envs: int = 4096
     max_iterations: Optional[int] = None
+    time_budget_s: Optional[float] = None
     seed: int = 0
     run_root: str = "runs"
     init_from: Optional[str] = None

@@ -62,6 +62,10 @@ from tailwarp.progress import TrainingProgress
 RUNTIME_KEYS = ("mode", "resume", "max_iterations", "init_from", "checkpoint", "out", "run_root", "device")
 
 
+class TimeBudgetReached(Exception):
+    """Raised by the runner at an iteration boundary once ``time_budget_s`` is spent (after saving)."""
+
+
 class TrainError(RuntimeError):
     """A training request that cannot be carried out; the message (one line) says why."""
 
@@ -226,10 +230,24 @@ class TailwarpRunner(OnPolicyRunner):
         self.on_checkpoint = on_checkpoint
         self.iterations_done = 0
         self._last_saved: int | None = None
+        self.time_budget_s: float | None = None  # set by train() from cfg.time_budget_s
+        self._budget_t0 = time.monotonic()
 
     # -- iteration bookkeeping --------------------------------------------------------------------
     def _on_iteration(self, it: int) -> None:
         self.iterations_done = it
+        if self.time_budget_s is not None and self._budget_spent():
+            self.save_checkpoint(it)
+            raise TimeBudgetReached(f"time_budget_s={self.time_budget_s:g} spent after iteration {it}")
+
+    def _budget_spent(self) -> bool:
+        """Whether the wall-clock budget is spent; under torch.distributed rank 0 decides for all ranks."""
+        spent = time.monotonic() - self._budget_t0 >= self.time_budget_s
+        if self.is_distributed:
+            flag = torch.tensor([float(spent)], device=self.device)
+            torch.distributed.broadcast(flag, src=0)
+            spent = bool(flag.item())
+        return spent
 
     def learn_to(self, total: int, progress: TrainingProgress | None = None) -> None:
         """Train until ``total`` iterations are done (continuing from ``iterations_done``)."""
@@ -573,8 +591,20 @@ def train(cfg: DictConfig, env_factory: Callable[[DictConfig], Any] | None = Non
             runner.save_checkpoint(0)  # model_0.pt: the starting policy (stage 2: stage 1's final one)
         progress = TrainingProgress(label, start, total, enabled=main)
         t0 = time.monotonic()
+        runner.time_budget_s = None if cfg.get("time_budget_s") is None else float(cfg.time_budget_s)
+        runner._budget_t0 = t0
         try:
             runner.learn_to(total, progress)
+        except TimeBudgetReached as e:
+            progress.close()
+            if main:
+                manifest.update(status="paused", finished=False, error=None, iterations_done=runner.iterations_done,
+                                curriculum_state=to_plain(env.curriculum_state()))
+                _add_timing(manifest, time.monotonic() - t0, runner.iterations_done - start, env, train_cfg, dist)
+                write_manifest(run_dir, manifest)
+                print(f"{label} {e}: paused at {run_dir} ({manifest['checkpoint']}); "
+                      f"continue with resume={run_dir}", flush=True)
+            return run_dir if main else None
         except BaseException as e:
             if main:
                 manifest.update(status="interrupted" if isinstance(e, KeyboardInterrupt) else "failed",

@@ -302,3 +302,16 @@ def test_progress_on_a_terminal_is_a_live_bar():
     text = out.getvalue()
     assert "it 3/3" in text and "1,234 steps/s" in text and "reward" in text and "ETA" in text
     assert "[x] 3 iterations in" in text
+
+
+def test_time_budget_pauses_cleanly_and_resume_finishes(tmp_path):
+    run = _train(tmp_path, "max_iterations=4", "time_budget_s=0")  # spent at once: stops after iteration 1
+    m = _manifest(run)
+    assert (m["status"], m["finished"], m["iterations_done"], m["checkpoint"]) == ("paused", False, 1, "model_1.pt")
+    assert load_checkpoint(run / "model_1.pt")["iter"] == 1
+    assert _train(tmp_path, f"resume={run}") == run  # the run's own budget applies again: one more chunk
+    assert (_manifest(run)["status"], _manifest(run)["iterations_done"]) == ("paused", 2)
+    assert _train(tmp_path, f"resume={run}", "time_budget_s=null") == run
+    m = _manifest(run)
+    assert (m["status"], m["finished"], m["iterations_done"]) == ("finished", True, 4)
+    assert _names(run)[-1] == "model_4.pt"

@@ -2,8 +2,11 @@
 # One round of GPU training: several runs side by side on one GPU, each resumed if its folder exists.
 # On the GPU machine, after `. .devkit/b/env.sh`:
 #   BUDGET=480 NUM_ENVS=4096 bash scripts/gpu/train_round.sh task:robot:stage:iterations[:override,override] ...
-# Every run stops at its max_iterations or after BUDGET seconds (SIGINT; checkpoints every 25 iterations),
-# and is resumed in place by the next round. Logs go to $OUT/logs.tgz, runs to $OUT/run-*.tgz.
+# Every run stops at its max_iterations or after BUDGET seconds of training (time_budget_s: a clean stop
+# at an iteration boundary, checkpoint saved, run marked "paused"), and is resumed in place by the next
+# round; `timeout` (BUDGET + 90 s for start-up) is only a backstop. Logs go to $OUT/logs.tgz, runs to
+# $OUT/run-*.tgz. Measured on an H200 (README Results): runs side by side share the GPU's throughput
+# (7 runs x 31 k = one run's 216 k env steps/s at 4096 worlds), so prefer one run with more worlds.
 set -u
 BUDGET=${BUDGET:-480}; NUM_ENVS=${NUM_ENVS:-4096}; RUN_ROOT=${RUN_ROOT:-runs}
 mkdir -p "$OUT/logs"
@@ -14,9 +17,9 @@ for job in "$@"; do
   resume=false; ls "$dir"/*/manifest.json >/dev/null 2>&1 && resume=true
   log="$OUT/logs/$task-$robot-s$stage.log"
   echo "[round] $task/$robot/stage$stage iterations=$iters resume=$resume extra=${extra:-}"
-  timeout -s INT "$BUDGET" python -m tailwarp task="$task" robot="$robot" stage="$stage" device=cuda \
+  timeout -s INT "$((BUDGET + 90))" python -m tailwarp task="$task" robot="$robot" stage="$stage" device=cuda \
     num_envs="$NUM_ENVS" max_iterations="$iters" run_root="$RUN_ROOT" resume=$resume \
-    agent.save_interval=25 ${extra//,/ } > "$log" 2>&1 &
+    time_budget_s="$BUDGET" agent.save_interval=25 ${extra//,/ } > "$log" 2>&1 &
   pids+=($!)
 done
 for p in "${pids[@]}"; do wait "$p"; echo "[round] pid $p exit $?"; done
