@@ -151,10 +151,11 @@ def test_pd_law_and_torque_clipping(env):
     with the clamped target."""
     robot, sim = env.robot, env.sim
     env.reset_all()
-    q = sim.qpos[:, robot.qpos_adr].clone()
+    qpos_adr, dof_adr = torch.tensor(robot.qpos_adr), torch.tensor(robot.dof_adr)
+    q = sim.qpos[:, qpos_adr].clone()
     qd = torch.zeros_like(q)
     qd[:, 0] = 2.0
-    sim.qvel[:, robot.dof_adr] = qd
+    sim.qvel[:, dof_adr] = qd
     target = q + torch.linspace(-0.05, 0.05, q.shape[1])
     target[1, :] = q[1, :] + 10.0  # far away: every joint saturates
     sim.ctrl.copy_(target)
