@@ -17,6 +17,7 @@ package ``libosmesa6`` (Debian/Ubuntu).
 
 from __future__ import annotations
 
+import logging
 import math
 import os
 import subprocess
@@ -24,6 +25,8 @@ import sys
 from pathlib import Path
 
 import numpy as np
+
+logging.getLogger("OpenGL").setLevel(logging.WARNING)  # PyOpenGL's "No OpenGL_accelerate module loaded" info line
 
 _GL_CANDIDATES = ("egl", "osmesa")
 _PYOPENGL_PLATFORM = {"egl": "egl", "osmesa": "osmesa", "glfw": None}
