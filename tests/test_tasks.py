@@ -135,8 +135,11 @@ def test_aerial_start_states_cover_the_configured_heights_and_angles():
         tilt = torch.rad2deg(torch.acos(quat_to_matrix(qpos[:, 3:7])[:, 2, 2].clamp(-1, 1)))
         assert tilt.min() >= 90 - 1e-3 and tilt.max() <= 120 + 1e-3
         assert tilt.min() < 91 and tilt.max() > 119
-        # rotated about the body's x axis: the body x axis stays horizontal
-        assert quat_to_matrix(qpos[:, 3:7])[:, 2, 0].abs().max() < 1e-5
+        # pitched about the body's y axis (the default): the body y axis stays horizontal
+        assert quat_to_matrix(qpos[:, 3:7])[:, 2, 1].abs().max() < 1e-5
+        env.start.axis = torch.tensor([1.0, 0.0, 0.0])  # task.start.axis=x: a roll keeps body x horizontal
+        rolled, _, _ = env.start.sample(100)
+        assert quat_to_matrix(rolled[:, 3:7])[:, 2, 0].abs().max() < 1e-5
         fixed, _, _ = env.start.sample(2, height_m=torch.tensor([1.75, 2.0]), angle_deg=torch.tensor([105.0, 90.0]))
         assert fixed[:, 2].tolist() == pytest.approx([1.75, 2.0])
         assert env.observation_layout()["policy"][-1][0] == "joint_pos_history"  # no command observed

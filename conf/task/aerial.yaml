@@ -19,8 +19,12 @@ start:
   kind: drop
   height_m: [1.5, 2.25]         # trunk height at release (paper)
   angle_deg: [90.0, 120.0]      # rotation at release (paper); random sign
-  axis: x                       # the paper does not say; we roll about the body's long axis (x), the
-                                # axis the arm can swing around at the waist; `y` gives a pitch
+  # The paper does not say about which axis. `y` (a pitch, the sagittal plane the arm swings in) fits
+  # its numbers: an open-loop search (scripts/reorientation_capacity.py, 300 plans, 105° drop) turns
+  # the bare robot 21° toward upright in 0.5 s by pitch (paper: 15°) but 51° by roll, where the abad
+  # joints swing the legs about the trunk's long axis (trunk Ixx only 0.012 kg m²). Session 1 trained
+  # with `x`; the shipped aerial policies record it in their config.yaml and are evaluated with it.
+  axis: y
   yaw_deg: [-180.0, 180.0]
   joint_noise_rad: 0.05
 sections: {kind: base_height, threshold_m: 0.4}   # air: p_z > 0.4 m, ground: below (paper)

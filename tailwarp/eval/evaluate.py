@@ -56,7 +56,8 @@ def _task_name(cfg) -> str:
 def checkpoint_config(cfg, path: Path, ckpt: dict):
     """The config to build the env for one checkpoint: the user's config (task, device, seed), with
     the robot, sim and agent of the checkpoint's training run (``<run>/config.yaml``; without it the
-    robot named in the checkpoint's infos, from ``conf/robot/<name>.yaml``)."""
+    robot named in the checkpoint's infos, from ``conf/robot/<name>.yaml``), and for aerial the drop
+    axis it was trained with (``task.start.axis``)."""
     cfg = copy.deepcopy(cfg)
     run_cfg_path = Path(path).parent / "config.yaml"
     task = _task_name(cfg)
@@ -66,6 +67,9 @@ def checkpoint_config(cfg, path: Path, ckpt: dict):
             for key in ("robot", "sim"):  # untyped groups: replaced whole (no keys of the user's robot left)
                 if run_cfg.get(key) is not None:
                     cfg[key] = run_cfg[key]
+            axis = cfg_get(run_cfg, "task.start.axis")
+            if cfg_get(run_cfg, "task.name") == task == "aerial" and axis is not None:
+                cfg.task.start.axis = axis  # drop the robot about the axis it was trained for (roll or pitch)
             keys = ["agent"] + (["stage"] if cfg_get(run_cfg, "task.name") == task else [])
             for key in keys:  # typed by the schema: merged, so the schema checks the values
                 if run_cfg.get(key) is not None:
