@@ -48,4 +48,4 @@ hydra:
     subdir: .
   callbacks:
     sweep_summary:
-      _target_: tailwarp.runner.SweepSummary   # prints which jobs of a multirun failed
+      _target_: tailwarp.sweep.SweepSummary    # prints which jobs of a multirun failed

@@ -11,20 +11,16 @@
         events.out.tfevents.*   TensorBoard (rsl_rl's logger)
         git/<repo>.diff    the uncommitted changes of the checkout that ran (rsl_rl's logger)
 
-Helpers for the other modes (documented in docs/architecture.md): :func:`find_latest_run`,
+Helpers for the other modes live in tailwarp.runs (re-exported here; docs/architecture.md): :func:`find_latest_run`,
 :func:`resolve_checkpoint`, :func:`load_policy_checkpoint`, :func:`make_policy_runner`.
 """
 
 from __future__ import annotations
 
-import contextlib
 import copy
 import gc
-import io
-import os
 import random
 import re
-import statistics
 import sys
 import time
 from pathlib import Path
@@ -33,11 +29,9 @@ from typing import Any, Callable
 import numpy as np
 import torch
 from omegaconf import DictConfig, OmegaConf
-from rsl_rl.runners import OnPolicyRunner
-from rsl_rl.utils.logger import Logger
 
 from tailwarp import checkpoints as ckpt_io
-from tailwarp.checkpoints import CHECKPOINT_FORMAT, CheckpointError
+from tailwarp.checkpoints import CheckpointError
 from tailwarp.config import (
     ConfigError,
     DistInfo,
@@ -56,269 +50,26 @@ from tailwarp.manifest import (
     read_manifest,
     write_manifest,
 )
+from tailwarp.ppo_runner import TailwarpRunner, TimeBudgetReached, make_policy_runner  # noqa: F401
 from tailwarp.progress import TrainingProgress
+from tailwarp.runs import (  # noqa: F401  (the helpers other modes use, re-exported from here)
+    TrainError,
+    check_layout,
+    find_latest_run,
+    list_runs,
+    load_policy_checkpoint,
+    resolve_checkpoint,
+    run_checkpoint,
+    stage_dir,
+    zoo_dir,
+    zoo_policy,
+)
+from tailwarp.sweep import SweepSummary  # noqa: F401  (re-exported)
 
 # Keys that may differ between a run and its resumption without changing what is trained.
 RUNTIME_KEYS = ("mode", "resume", "max_iterations", "init_from", "checkpoint", "out", "run_root", "device")
 
-
-class TimeBudgetReached(Exception):
-    """Raised by the runner at an iteration boundary once ``time_budget_s`` is spent (after saving)."""
-
-
-class TrainError(RuntimeError):
-    """A training request that cannot be carried out; the message (one line) says why."""
-
-
 USER_ERRORS = (ConfigError, CheckpointError, TrainError)
-
-
-# --------------------------------------------------------------------------------------------------
-# Finding runs and checkpoints (also used by eval / play / export_policy)
-# --------------------------------------------------------------------------------------------------
-def stage_dir(run_root: str | os.PathLike, task: str, robot: str, stage: int) -> Path:
-    return Path(run_root) / task / robot / f"stage{int(stage)}"
-
-
-def list_runs(run_root: str | os.PathLike, task: str, robot: str, stage: int,
-              finished: bool | None = None) -> list[Path]:
-    """Run folders (those with a manifest) of one task/robot/stage, oldest first. ``finished=True``
-    keeps finished runs only, ``False`` unfinished ones only, ``None`` all."""
-    base = stage_dir(run_root, task, robot, stage)
-    runs = []
-    if base.is_dir():
-        for d in base.iterdir():
-            if not d.is_dir():
-                continue
-            m = read_manifest(d)
-            if m is None:
-                continue
-            if finished is not None and bool(m.get("finished")) != finished:
-                continue
-            runs.append((float(m.get("timing", {}).get("created_unix", 0.0)), d.name, d))
-    return [d for _, _, d in sorted(runs)]
-
-
-def find_latest_run(run_root: str | os.PathLike, task: str, robot: str, stage: int,
-                    finished: bool = True) -> Path | None:
-    """The newest run folder of ``task``/``robot``/``stage`` under ``run_root`` (by creation time), or
-    None. ``finished=True``: only runs that reached their max_iterations; ``False``: any run."""
-    runs = list_runs(run_root, task, robot, stage, finished=True if finished else None)
-    return runs[-1] if runs else None
-
-
-def run_checkpoint(run_dir: str | os.PathLike) -> Path:
-    """The checkpoint a run folder stands for: the one its manifest names, else its newest file."""
-    run_dir = Path(run_dir)
-    m = read_manifest(run_dir) or {}
-    name = m.get("checkpoint")
-    if name and (run_dir / name).is_file():
-        return run_dir / name
-    return ckpt_io.latest_checkpoint(run_dir)
-
-
-def load_policy_checkpoint(path: str | os.PathLike, map_location: str | torch.device | None = "cpu") -> dict:
-    """Safely load a checkpoint (a ``model_<k>.pt`` file, or a run folder: its checkpoint) with
-    ``torch.load(weights_only=True)``; raises :class:`CheckpointError` with a one-line reason."""
-    path = Path(path)
-    if path.is_dir():
-        path = run_checkpoint(path)
-    data = ckpt_io.load_checkpoint(path, map_location=map_location)
-    data.setdefault("infos", {})["path"] = str(path)
-    return data
-
-
-def resolve_checkpoint(cfg: DictConfig) -> Path:
-    """The checkpoint ``cfg.checkpoint`` names for eval/play/export_policy: a file; a run folder (its
-    checkpoint); or null, the newest finished run of cfg's task/robot/stage under ``run_root``, else the
-    shipped policy ``<run_root>/zoo/<task>-<robot>/`` (see scripts/make_zoo.py)."""
-    if cfg.get("checkpoint"):
-        path = resolve_path(cfg.checkpoint)
-        if path.is_dir():
-            return run_checkpoint(path)
-        if not path.is_file():
-            raise CheckpointError(f"checkpoint={cfg.checkpoint}: no such file or run folder ({path})")
-        return path
-    task, robot, stage = task_name(cfg), robot_label(cfg), stage_index(cfg)
-    run_root = resolve_path(cfg.run_root)
-    run = find_latest_run(run_root, task, robot, stage, finished=True) or zoo_policy(run_root, task, robot, stage)
-    if run is None:
-        raise TrainError(
-            f"checkpoint=null looks for the newest finished run in {stage_dir(run_root, task, robot, stage)}/ "
-            f"and a shipped policy in {zoo_dir(run_root, task, robot)}/, and found neither; train one "
-            f"(python -m tailwarp task={task} robot={robot} stage={stage}) or pass checkpoint=PATH"
-        )
-    return run_checkpoint(run)
-
-
-def zoo_dir(run_root: str | os.PathLike, task: str, robot: str) -> Path:
-    """Where a shipped policy of ``task``/``robot`` lives: ``<run_root>/zoo/<task>-<robot>/``."""
-    return Path(run_root) / "zoo" / f"{task}-{robot}"
-
-
-def zoo_policy(run_root: str | os.PathLike, task: str, robot: str, stage: int) -> Path | None:
-    """The shipped policy folder of ``task``/``robot`` if its manifest says it is of ``stage``, else None."""
-    folder = zoo_dir(run_root, task, robot)
-    m = read_manifest(folder) or {}
-    return folder if m and int(m.get("stage", 1)) == int(stage) else None
-
-
-def check_layout(ckpt: dict, layout: dict, source: str | os.PathLike) -> None:
-    """Refuse a checkpoint whose observation/action layout differs from the env's."""
-    saved = (ckpt.get("infos") or {}).get("observation_layout")
-    if saved is None:
-        return  # a plain rsl_rl checkpoint: strict state-dict loading still checks the shapes
-    diff = ckpt_io.describe_layout_difference(to_plain(saved), to_plain(layout))
-    if diff:
-        raise TrainError(f"checkpoint {source} does not fit this env, the observation/action layouts differ: {diff}")
-
-
-# --------------------------------------------------------------------------------------------------
-# rsl_rl with tailwarp's logging and checkpoints
-# --------------------------------------------------------------------------------------------------
-class TailwarpLogger(Logger):
-    """rsl_rl's Logger, TensorBoard and all, whose per-iteration console text is replaced by one
-    progress line (``tailwarp.progress``)."""
-
-    progress: TrainingProgress | None = None
-    on_iteration: Callable[[int], None] | None = None
-
-    def init_logging_writer(self) -> None:
-        with contextlib.redirect_stdout(io.StringIO()):
-            super().init_logging_writer()
-
-    def log(self, it: int, start_it: int, total_it: int, collect_time: float, learn_time: float,
-            *args: Any, **kwargs: Any) -> None:
-        if self.writer is not None:
-            with contextlib.redirect_stdout(io.StringIO()):
-                super().log(it, start_it, total_it, collect_time, learn_time, *args, **kwargs)
-            if self.progress is not None:
-                steps = self.cfg["num_steps_per_env"] * self.num_envs * self.gpu_world_size
-                self.progress.update(
-                    it,
-                    steps / max(collect_time + learn_time, 1e-9),
-                    statistics.mean(self.rewbuffer) if self.rewbuffer else None,
-                    statistics.mean(self.lenbuffer) if self.lenbuffer else None,
-                )
-        if self.on_iteration is not None:
-            self.on_iteration(it)
-
-
-class TailwarpRunner(OnPolicyRunner):
-    """rsl_rl 5.5's OnPolicyRunner with:
-
-    * iterations counted from 1 (``model_<k>.pt`` = after k iterations; ``iter`` in the file = k), so
-      loading a checkpoint and learning on never repeats an iteration;
-    * atomic checkpoints whose ``infos`` carry plain values only (curriculum state, layout, ...);
-    * a progress line instead of rsl_rl's per-iteration text (TensorBoard unchanged).
-    """
-
-    def __init__(self, env, train_cfg: dict, log_dir: str | None = None, device: str = "cpu",
-                 infos: dict | None = None, on_checkpoint: Callable[[Path, int], None] | None = None,
-                 quiet: bool = True) -> None:
-        out = io.StringIO()
-        with contextlib.redirect_stdout(out) if quiet else contextlib.nullcontext():
-            super().__init__(env, train_cfg, log_dir=log_dir, device=device)
-        self.logger = TailwarpLogger(
-            log_dir=log_dir, cfg=self.cfg, env_cfg=self.env.cfg, num_envs=self.env.num_envs,
-            is_distributed=self.is_distributed, gpu_world_size=self.gpu_world_size,
-            gpu_global_rank=self.gpu_global_rank, device=self.device,
-        )
-        self.logger.git_status_repos = [str(Path(__file__).resolve().parent)]
-        self.logger.on_iteration = self._on_iteration
-        self.infos = dict(infos or {})
-        self.on_checkpoint = on_checkpoint
-        self.iterations_done = 0
-        self._last_saved: int | None = None
-        self.time_budget_s: float | None = None  # set by train() from cfg.time_budget_s
-        self._budget_t0 = time.monotonic()
-
-    # -- iteration bookkeeping --------------------------------------------------------------------
-    def _on_iteration(self, it: int) -> None:
-        self.iterations_done = it
-        if self.time_budget_s is not None and self._budget_spent():
-            self.save_checkpoint(it)
-            raise TimeBudgetReached(f"time_budget_s={self.time_budget_s:g} spent after iteration {it}")
-
-    def _budget_spent(self) -> bool:
-        """Whether the wall-clock budget is spent; under torch.distributed rank 0 decides for all ranks."""
-        spent = time.monotonic() - self._budget_t0 >= self.time_budget_s
-        if self.is_distributed:
-            flag = torch.tensor([float(spent)], device=self.device)
-            torch.distributed.broadcast(flag, src=0)
-            spent = bool(flag.item())
-        return spent
-
-    def learn_to(self, total: int, progress: TrainingProgress | None = None) -> None:
-        """Train until ``total`` iterations are done (continuing from ``iterations_done``)."""
-        start = self.iterations_done
-        if total <= start:
-            return
-        self.logger.progress = progress
-        # rsl_rl runs range(current_learning_iteration, current_learning_iteration + n); counting from 1
-        # makes each index the number of iterations done after it, and its own save_interval checkpoints
-        # and final checkpoint land on model_<iterations done>.pt.
-        self.current_learning_iteration = start + 1
-        try:
-            self.learn(total - start)
-        finally:
-            writer = self.logger.writer
-            if writer is not None and hasattr(writer, "close"):
-                writer.close()
-
-    # -- checkpoints --------------------------------------------------------------------------------
-    def save(self, path: str, infos: dict | None = None) -> None:  # called by rsl_rl's learn()
-        self.save_checkpoint(int(self.current_learning_iteration))
-
-    def checkpoint_dict(self, iterations_done: int) -> dict:
-        saved = self.alg.save()
-        saved["iter"] = int(iterations_done)
-        infos = dict(self.infos)
-        infos.update(format=CHECKPOINT_FORMAT, iterations_done=int(iterations_done),
-                     curriculum_state=self.env.curriculum_state())
-        saved["infos"] = to_plain(infos)
-        return saved
-
-    def save_checkpoint(self, iterations_done: int) -> Path | None:
-        log_dir = self.logger.log_dir
-        if log_dir is None or self.logger.disable_logs or self._last_saved == iterations_done:
-            return None
-        path = Path(log_dir) / ckpt_io.checkpoint_name(iterations_done)
-        ckpt_io.save_checkpoint(path, self.checkpoint_dict(iterations_done))
-        ckpt_io.prune_superseded(log_dir, int(self.cfg["save_interval"]), keep=path)
-        self._last_saved = iterations_done
-        self.logger.save_model(str(path), iterations_done)
-        if self.on_checkpoint is not None:
-            self.on_checkpoint(path, iterations_done)
-        return path
-
-    def load(self, path: str, load_cfg: dict | None = None, strict: bool = True,
-             map_location: str | None = None) -> dict:
-        """rsl_rl's ``load``, reading with ``weights_only=True`` and counting iterations tailwarp's way."""
-        data = ckpt_io.load_checkpoint(path, map_location=map_location)
-        self.load_state(data, load_cfg, strict)
-        return data["infos"]
-
-    def load_state(self, data: dict, load_cfg: dict | None, strict: bool = True) -> None:
-        try:
-            load_iteration = self.alg.load(data, load_cfg, strict)
-        except (RuntimeError, KeyError) as e:
-            first = str(e).strip().splitlines()[0]
-            raise CheckpointError(
-                f"checkpoint {data.get('infos', {}).get('path', '')} does not match the networks of "
-                f"agent.actor / agent.critic ({first[:200]})"
-            ) from None
-        if load_iteration:
-            self.iterations_done = ckpt_io.checkpoint_iterations(data)
-
-    def describe(self) -> str:
-        def mlp(model) -> str:
-            dims = [getattr(model, "obs_dim", "?")]
-            dims += [m.out_features for m in model.modules() if isinstance(m, torch.nn.Linear)]
-            n = sum(p.numel() for p in model.parameters())
-            return "→".join(str(d) for d in dims) + f" ({n:,} params)"
-
-        return f"actor {mlp(self.alg._raw_actor)}, critic {mlp(self.alg._raw_critic)}"
 
 
 # --------------------------------------------------------------------------------------------------
@@ -715,110 +466,9 @@ def _print_header(label: str, run_dir: Path, runner: TailwarpRunner, start: int,
     print(f"{label} {runner.describe()}", flush=True)
     print(f"{label} run folder {run_dir}", flush=True)
 
-
-# --------------------------------------------------------------------------------------------------
-# Policies for eval / play / export_policy
-# --------------------------------------------------------------------------------------------------
-def make_policy_runner(cfg: DictConfig, env, checkpoint: str | os.PathLike | None = None,
-                       device: str | None = None) -> tuple[TailwarpRunner, dict]:
-    """An rsl_rl runner for ``env`` (no run folder, no logging) with a checkpoint's actor and critic
-    loaded; ``checkpoint=None`` uses :func:`resolve_checkpoint`. The layouts are checked first.
-    Returns ``(runner, checkpoint dict)``; ``runner.get_inference_policy(device)`` gives the policy
-    (call it with the env's observation TensorDict), ``runner.export_policy_to_onnx(dir)`` exports."""
-    path = Path(checkpoint) if checkpoint is not None else resolve_checkpoint(cfg)
-    data = load_policy_checkpoint(path)
-    check_layout(data, to_plain(env.observation_layout()), path)
-    device = device or str(getattr(env, "device", "cpu"))
-    train_cfg = copy.deepcopy(OmegaConf.to_container(cfg.agent, resolve=True))
-    runner = TailwarpRunner(env, train_cfg, log_dir=None, device=device, infos=dict(data.get("infos") or {}))
-    runner.load_state(data, {"actor": True, "critic": True, "optimizer": False, "iteration": True})
-    return runner, data
-
-
-# --------------------------------------------------------------------------------------------------
-# Multirun summary (a Hydra callback, configured in conf/config.yaml)
-# --------------------------------------------------------------------------------------------------
-try:
-    from hydra.experimental.callback import Callback as _HydraCallback
-except Exception:  # noqa: BLE001
-    _HydraCallback = object  # type: ignore[misc,assignment]
-
-
-class SweepSummary(_HydraCallback):  # type: ignore[misc]
-    """Says, at the end of a multirun, which jobs finished and which failed (and where their run
-    folders are); also writes ``summary.json`` into the sweep folder. Hydra goes on with the next job
-    when one fails and exits non-zero at the end."""
-
-    def __init__(self) -> None:
-        self.jobs: list[dict] = []
-        self.sweep_dir: str | None = None
-        self._printed = False
-        self._atexit = False
-        self._multirun = False
-
-    def on_multirun_start(self, config: DictConfig, **kwargs: Any) -> None:
-        self._multirun = True
-        try:
-            self.sweep_dir = str(config.hydra.sweep.dir)
-        except Exception:  # noqa: BLE001
-            self.sweep_dir = None
-        if not self._atexit:
-            import atexit
-
-            atexit.register(self.report)  # Hydra raises before on_multirun_end when a job failed
-            self._atexit = True
-
-    def on_job_end(self, config: DictConfig, job_return: Any, **kwargs: Any) -> None:
-        from hydra.core.utils import JobStatus
-
-        if not self._multirun:
-            return
-        status = getattr(job_return, "status", None)
-        ok = status == JobStatus.COMPLETED
-        value = getattr(job_return, "_return_value", None)
-        entry = {"overrides": list(getattr(job_return, "overrides", []) or []),
-                 "status": "ok" if ok else "failed"}
-        if ok:
-            entry["run_dir"] = str(value) if value is not None else None
-        else:
-            entry["error"] = f"{type(value).__name__}: {str(value).strip().splitlines()[0] if str(value).strip() else ''}"
-            entry["run_dir"] = getattr(value, "tailwarp_run_dir", None)
-            print(f"job failed ({' '.join(entry['overrides'])}): {entry['error']}", file=sys.stderr, flush=True)
-        self.jobs.append(entry)
-
-    def on_multirun_end(self, config: DictConfig, **kwargs: Any) -> None:
-        self.report()
-
-    def report(self) -> None:
-        if self._printed or not self.jobs:
-            return
-        self._printed = True
-        failed = [j for j in self.jobs if j["status"] != "ok"]
-        lines = [f"multirun: {len(self.jobs) - len(failed)} of {len(self.jobs)} jobs finished, {len(failed)} failed"]
-        for j in self.jobs:
-            where = j.get("run_dir") or "-"
-            extra = f"  {j['error']}" if j["status"] != "ok" else ""
-            lines.append(f"  {'ok    ' if j['status'] == 'ok' else 'FAILED'} {' '.join(j['overrides'])}  -> {where}{extra}")
-        print("\n".join(lines), file=sys.stderr if failed else sys.stdout, flush=True)
-        if self.sweep_dir:
-            try:
-                import json
-
-                from tailwarp.checkpoints import atomic_write_text
-
-                Path(self.sweep_dir).mkdir(parents=True, exist_ok=True)
-                atomic_write_text(Path(self.sweep_dir) / "summary.json", json.dumps(self.jobs, indent=2) + "\n")
-            except OSError:
-                pass
-
-
-def format_exception_line(e: BaseException) -> str:
-    text = str(e).strip()
-    return text.splitlines()[0] if text else type(e).__name__
-
-
 __all__ = [
     "TrainError", "USER_ERRORS", "TailwarpRunner", "train", "find_latest_run", "list_runs", "run_checkpoint",
     "resolve_checkpoint", "load_policy_checkpoint", "make_policy_runner", "SweepSummary", "check_layout",
-    "stage_dir",
+    "stage_dir", "zoo_dir", "zoo_policy", "TimeBudgetReached",
 ]
+
