@@ -129,6 +129,7 @@ class TailwarpEnv(VecEnv):
         self._iter_ep_len = torch.zeros((), device=dev)
         self._worst_bad_step = torch.zeros((), dtype=torch.long, device=dev)
         self.total_bad_worlds = 0
+        self.keep_final_state = False  # set True to get extras["final_state"] (copies, so off in training)
 
         self.reset_all()
 
@@ -171,7 +172,8 @@ class TailwarpEnv(VecEnv):
         dones = terminated | time_outs
 
         extras = {"time_outs": time_outs, "termination": {k: fired[:, i] for i, k in enumerate(self.terminations.names)}}
-        extras["final_state"] = self.state.snapshot()
+        if self.keep_final_state:  # evaluation: the state of worlds before their auto-reset
+            extras["final_state"] = self.state.snapshot()
         extras["bad_worlds"] = bad
         self._accumulate_logs(reward, dones, fired, bad)
         self._reset(dones)

@@ -154,6 +154,7 @@ def evaluate_checkpoint(cfg, path: Path, settings: EvalSettings, device: str, la
     torch.manual_seed(seed)
     np.random.seed(seed)
     env = make_env(ecfg, num_envs=settings.num_scenarios(task), device=device, seed=seed)
+    env.keep_final_state = True  # metrics read the state of a world before its auto-reset
     try:
         _check_layout(path, ckpt, env)
         actor, _ = build_actor(ckpt, ecfg, obs=env.get_observations().to("cpu"))

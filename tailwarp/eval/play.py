@@ -256,6 +256,7 @@ def run_play(cfg, seconds: float | None = None, settings=None, width: int = 640,
     seed = int(cfg_get(cfg, "seed", 0))
     torch.manual_seed(seed)
     env = make_env(ecfg, num_envs=1, device=_resolve_device(str(cfg_get(cfg, "device", "auto"))), seed=seed)
+    env.keep_final_state = True
     try:
         _check_layout(path, ckpt, env)
         actor, _ = build_actor(ckpt, ecfg, obs=env.get_observations().to("cpu"))
