@@ -180,16 +180,6 @@ def prune_superseded(run_dir: str | os.PathLike, save_interval: int, keep: Path)
     return removed
 
 
-def resolve_checkpoint_path(path: str | os.PathLike) -> Path:
-    """A checkpoint named by the user: a file, or a run folder (its latest checkpoint)."""
-    path = Path(path)
-    if path.is_dir():
-        return latest_checkpoint(path)
-    if path.is_file():
-        return path
-    raise CheckpointError(f"no checkpoint or run folder at {path}")
-
-
 def describe_layout_difference(expected: dict, actual: dict) -> str:
     """What differs between two observation/action layouts (``{"policy": [[name, dim], ...], ...,
     "actions": [joint, ...]}``), as one line; empty when they agree."""
