@@ -1,13 +1,13 @@
 """How far can each robot turn its body toward upright in the first 0.5 s of a drop, by its joints alone?
 
-A physics check, independent of any policy: the robot is released at rest, rolled by ANGLE about its
-body x axis (as `task=aerial`; `--axis y`: pitched), and its PD targets follow open-loop two-phase joint targets
+A physics check, independent of any policy: the robot is released at rest, pitched by ANGLE about its
+body y axis (as `task=aerial`; `--axis x`: rolled), and its PD targets follow open-loop two-phase joint targets
 (nominal + δ₁ until t_switch, then nominal + δ₂) found by random search. Reported per robot: the
 largest rotation of body z toward world z within 0.5 s (the paper's Fig. 5 quantity; paper: 15°, 50°,
 65° for none, WidowX, ViperX, reached by its trained policies).
 
     python scripts/reorientation_capacity.py [--angle 105] [--samples 400] [--joints arm|legs|all] [--axis x|y]
-        [--set arm.damping=0.1 ...]
+        [--set arm.dynamics=servo ...]
 
 C MuJoCo on the CPU (same assembled model as training); deterministic for a given --seed.
 """
@@ -44,7 +44,7 @@ def rollout(mjm, robot, q0, targets, t_switch, dt_ctrl=0.02):
     return math.degrees(best)
 
 
-def capacity(name, angle_deg, samples, joints, rng, sim_cfg, axis="x", overrides=()):
+def capacity(name, angle_deg, samples, joints, rng, sim_cfg, axis="y", overrides=()):
     robot_cfg = OmegaConf.merge(load_robot_cfg(name), OmegaConf.from_dotlist(list(overrides)))
     robot = build_robot(robot_cfg, sim_cfg)
     mjm = robot.mjm
@@ -76,9 +76,9 @@ def main():
     ap.add_argument("--joints", choices=("arm", "legs", "all"), default="all")
     ap.add_argument("--seed", type=int, default=0)
     ap.add_argument("--robots", default="none,widowx,viperx")
-    ap.add_argument("--axis", choices=("x", "y"), default="x", help="x: roll (task.start.axis default), y: pitch")
+    ap.add_argument("--axis", choices=("x", "y"), default="y", help="y: pitch (task.start.axis default), x: roll")
     ap.add_argument("--set", nargs="*", default=[], metavar="KEY=VALUE",
-                    help="robot config overrides, e.g. arm.damping=0.1 (robots without an arm ignore arm.*)")
+                    help="robot config overrides, e.g. arm.dynamics=servo (robots without an arm ignore arm.*)")
     args = ap.parse_args()
     sim_cfg = OmegaConf.load(__file__.rsplit("/scripts/", 1)[0] + "/conf/sim/default.yaml")
     for name in args.robots.split(","):

@@ -32,6 +32,7 @@ from tailwarp.robots import (  # noqa: E402
     simulate_stand,
     valid_robots,
 )
+from tailwarp.robots.assembly import ARM_JOINTS  # noqa: E402
 from tailwarp.robots.describe import arm_inertia, arm_pose, clearances  # noqa: E402
 
 ROBOTS = ("none", "widowx", "viperx")
@@ -133,6 +134,36 @@ def test_missing_mjcf_names_file_and_lists_robots(sim_cfg, part):
         build_robot(cfg, sim_cfg)
     msg = str(e.value)
     assert "robots/nowhere/missing.xml" in msg and part in msg and "none, viperx, widowx" in msg
+
+
+@pytest.mark.parametrize("name", ["widowx", "viperx"])
+def test_arm_dynamics_sets(sim_cfg, name):
+    """`robot.arm.dynamics` picks the arm's armature and damping: ideal (default) or servo (§B7)."""
+    cfg = load_robot_cfg(name)
+    assert cfg.arm.dynamics == "ideal"
+    arm = lambda r, field: getattr(r.mjm, field)[r.dof_adr[r.arm_ids]]  # noqa: E731
+    ideal = build_robot(cfg, sim_cfg)
+    np.testing.assert_allclose(arm(ideal, "dof_damping"), 0.1)
+    np.testing.assert_allclose(arm(ideal, "dof_armature"), 0.01)
+    cfg.arm.dynamics = "servo"
+    servo = build_robot(cfg, sim_cfg)
+    sets = cfg.arm.dynamics_sets.servo
+    np.testing.assert_allclose(arm(servo, "dof_damping"), [sets.damping[j] for j in ARM_JOINTS])
+    np.testing.assert_allclose(arm(servo, "dof_armature"), [sets.armature[j] for j in ARM_JOINTS])
+    # the legs are untouched by the arm's choice
+    legs = ideal.dof_adr[ideal.leg_ids]
+    np.testing.assert_array_equal(ideal.mjm.dof_damping[legs], servo.mjm.dof_damping[legs])
+
+
+def test_arm_dynamics_errors_name_the_setting(sim_cfg):
+    cfg = load_robot_cfg("widowx")
+    cfg.arm.dynamics = "magic"
+    with pytest.raises(RobotConfigError, match=r"dynamics: unknown set 'magic'.*\['ideal', 'servo'\]"):
+        build_robot(cfg, sim_cfg)
+    cfg = load_robot_cfg("widowx")
+    cfg.arm.damping = 0.5  # a second source for the same number
+    with pytest.raises(RobotConfigError, match="both directly and through dynamics"):
+        build_robot(cfg, sim_cfg)
 
 
 # ----------------------------------------------------------------------------- mass and inertia

@@ -8,6 +8,10 @@ defaults:
   - override /stage: "1"
 device: auto
 num_envs: 4096
+agent:
+  actor:
+    distribution_cfg:
+      init_std: 0.5   # with 1.0, half of all first-iteration steps ended on the smoothness termination (session 1)
 hydra:
   sweeper:
     params:

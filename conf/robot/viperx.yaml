@@ -40,6 +40,18 @@ arm:
   kp: 17.0                                # N m/rad, the paper applies one PD to all actuated joints (§A4)
   kd: 0.4                                 # N m s/rad, idem
   torque_limit: {waist: 10.6, shoulder: 21.2, elbow: 21.2, forearm_roll: 10.6, wrist_angle: 10.6, wrist_rotate: 4.1}  # N m, stall torque at 12 V x servos per joint (§B2, §B7): XM540-W270 10.6 (x2 on shoulder, elbow), XM430-W350 4.1 on wrist_rotate
-  armature: {waist: 0.15, shoulder: 0.3, elbow: 0.3, forearm_roll: 0.15, wrist_angle: 0.15, wrist_rotate: 0.045}  # kg m^2, ~0.15 per XM540 (assumption scaled from ALOHA, §B7), doubled on dual-servo joints; XM430 0.045
-  damping: {waist: 3.4, shoulder: 6.7, elbow: 6.7, forearm_roll: 3.4, wrist_angle: 3.4, wrist_rotate: 0.85}  # N m s/rad, servo back-EMF stall/no-load-speed: 3.4 per XM540, 0.85 XM430 (§B6/§B7)
+  # Joint dynamics beyond the PD and the torque clamp: one named set, `dynamics` picks it.
+  #  - ideal (default): a small rotor inertia and the URDF's joint damping, as we read the paper's
+  #    RaiSim joints (PD + torque clamp, no servo model). It is the only reading that reproduces the paper's aerial numbers: an open-loop
+  #    search (scripts/reorientation_capacity.py --axis y, drop of 105 deg, 0.5 s) turns the body by
+  #    53 deg (WX) / 56 deg (VX) with ideal joints, the paper 50 / 65; with the servo set 31 / 25.
+  #  - servo: the Dynamixel servos as identified (robot-facts §B6/§B7): back-EMF damping
+  #    stall torque / no-load speed and the reflected rotor inertia. Closer to the hardware,
+  #    slower: `robot.arm.dynamics=servo`.
+  dynamics: ideal
+  dynamics_sets:
+    ideal: {armature: 0.01, damping: 0.1}     # every arm joint: kg m^2 (small, keeps the float32 warp step within 1e-5 of C MuJoCo; 0.01 / 0.01 drifted 7e-3 on a VX wrist limit), N m s/rad (the URDF damping, §B6)
+    servo:
+      armature: {waist: 0.15, shoulder: 0.3, elbow: 0.3, forearm_roll: 0.15, wrist_angle: 0.15, wrist_rotate: 0.045}  # kg m^2, ~0.15 per XM540 (assumption scaled from ALOHA, §B7), doubled on dual-servo joints; XM430 0.045
+      damping: {waist: 3.4, shoulder: 6.7, elbow: 6.7, forearm_roll: 3.4, wrist_angle: 3.4, wrist_rotate: 0.85}  # N m s/rad, servo back-EMF stall/no-load-speed: 3.4 per XM540, 0.85 XM430 (§B6/§B7)
   frictionloss: 0.1                       # N m, URDF/Menagerie baseline (§B6/§B7); ALOHA identified 1-2 on shoulder/elbow, so randomise 0-2

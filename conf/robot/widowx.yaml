@@ -40,6 +40,18 @@ arm:
   kp: 17.0                                # N m/rad, the paper applies one PD to all actuated joints (§A4)
   kd: 0.4                                 # N m s/rad, idem
   torque_limit: {waist: 4.1, shoulder: 8.2, elbow: 8.2, forearm_roll: 4.1, wrist_angle: 4.1, wrist_rotate: 1.5}  # N m, stall torque at 12 V x servos per joint (§B2, §B7): XM430-W350 4.1 (x2 on shoulder, elbow), XL430-W250 1.5 on wrist_rotate
-  armature: {waist: 0.045, shoulder: 0.09, elbow: 0.09, forearm_roll: 0.045, wrist_angle: 0.045, wrist_rotate: 0.02}  # kg m^2, 0.045 per XM430 (OP3-identified, §B6/§B7), doubled on dual-servo joints; XL430 0.02 is an assumption (§B7)
-  damping: {waist: 0.85, shoulder: 1.7, elbow: 1.7, forearm_roll: 0.85, wrist_angle: 0.85, wrist_rotate: 0.23}  # N m s/rad, servo back-EMF stall/no-load-speed: 0.85 per XM430, 0.23 XL430 (§B6/§B7)
+  # Joint dynamics beyond the PD and the torque clamp: one named set, `dynamics` picks it.
+  #  - ideal (default): a small rotor inertia and the URDF's joint damping, as we read the paper's
+  #    RaiSim joints (PD + torque clamp, no servo model). It is the only reading that reproduces the paper's aerial numbers: an open-loop
+  #    search (scripts/reorientation_capacity.py --axis y, drop of 105 deg, 0.5 s) turns the body by
+  #    53 deg (WX) / 56 deg (VX) with ideal joints, the paper 50 / 65; with the servo set 31 / 25.
+  #  - servo: the Dynamixel servos as identified (robot-facts §B6/§B7): back-EMF damping
+  #    stall torque / no-load speed and the reflected rotor inertia. Closer to the hardware,
+  #    slower: `robot.arm.dynamics=servo`.
+  dynamics: ideal
+  dynamics_sets:
+    ideal: {armature: 0.01, damping: 0.1}     # every arm joint: kg m^2 (small, keeps the float32 warp step within 1e-5 of C MuJoCo; 0.01 / 0.01 drifted 7e-3 on a VX wrist limit), N m s/rad (the URDF damping, §B6)
+    servo:
+      armature: {waist: 0.045, shoulder: 0.09, elbow: 0.09, forearm_roll: 0.045, wrist_angle: 0.045, wrist_rotate: 0.02}  # kg m^2, 0.045 per XM430 (OP3-identified, §B6/§B7), doubled on dual-servo joints; XL430 0.02 is an assumption (§B7)
+      damping: {waist: 0.85, shoulder: 1.7, elbow: 1.7, forearm_roll: 0.85, wrist_angle: 0.85, wrist_rotate: 0.23}  # N m s/rad, servo back-EMF stall/no-load-speed: 0.85 per XM430, 0.23 XL430 (§B6/§B7)
   frictionloss: 0.1                       # N m, URDF/Menagerie (§B6/§B7); the sheet suggests randomising 0-0.3

@@ -32,7 +32,10 @@ rewards:
   reward_factor: 0.02
   combine: multiplicative
   objective:                    # Table III. The text adds r_w to r_pos but the table gives no r_w: omitted.
-    orientation: {fn: upright, k: {air: 5.0, ground: 5.0}, params: {scale: 2.5, power: 2.0}}  # k_ori; angle(body z, world z)^2 as the paper; power 1: a shaped variant (rewards.upright)
+    # k_ori. The paper: exp(-2.5 angle^2), worth 0.002-0.00002 at the 90-120 deg drops, so session 1's
+    # 425 iterations learned no reorientation. We train with power 1, exp(-2.5 angle) (0.02-0.005 there,
+    # 3-70x the gradient), same k and scale; power: 2.0 is the paper's literal form (rewards.upright).
+    orientation: {fn: upright, k: {air: 5.0, ground: 5.0}, params: {scale: 2.5, power: 1.0}}
     lin_vel: {fn: lin_vel_tracking, k: {air: 0.0, ground: 2.5}, params: {scale: 5.0}}  # k_v, zero command
     base_height: {fn: base_height, k: {air: 0.0, ground: 5.0}, params: {scale: 10.0}}  # k_h
   constraint:

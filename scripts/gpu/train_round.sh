@@ -4,11 +4,12 @@
 #   BUDGET=480 NUM_ENVS=4096 bash scripts/gpu/train_round.sh task:robot:stage:iterations[:override,override] ...
 # Every run stops at its max_iterations or after BUDGET seconds of training (time_budget_s: a clean stop
 # at an iteration boundary, checkpoint saved, run marked "paused"), and is resumed in place by the next
-# round; `timeout` (BUDGET + 90 s for start-up) is only a backstop. Logs go to $OUT/logs.tgz, runs to
+# round; `timeout` (BUDGET + STARTUP s, default 90; allow ~150 on a fresh machine where the runs compile
+# the kernels together) is only a backstop. Logs go to $OUT/logs.tgz, runs to
 # $OUT/run-*.tgz. Measured on an H200 (README Results): runs side by side share the GPU's throughput
 # (7 runs x 31 k = one run's 216 k env steps/s at 4096 worlds), so prefer one run with more worlds.
 set -u
-BUDGET=${BUDGET:-480}; NUM_ENVS=${NUM_ENVS:-4096}; RUN_ROOT=${RUN_ROOT:-runs}
+BUDGET=${BUDGET:-480}; NUM_ENVS=${NUM_ENVS:-4096}; RUN_ROOT=${RUN_ROOT:-runs}; STARTUP=${STARTUP:-90}
 mkdir -p "$OUT/logs"
 pids=()
 for job in "$@"; do
@@ -17,7 +18,7 @@ for job in "$@"; do
   resume=false; ls "$dir"/*/manifest.json >/dev/null 2>&1 && resume=true
   log="$OUT/logs/$task-$robot-s$stage.log"
   echo "[round] $task/$robot/stage$stage iterations=$iters resume=$resume extra=${extra:-}"
-  timeout -s INT "$((BUDGET + 90))" python -m tailwarp task="$task" robot="$robot" stage="$stage" device=cuda \
+  timeout -s INT "$((BUDGET + STARTUP))" python -m tailwarp task="$task" robot="$robot" stage="$stage" device=cuda \
     num_envs="$NUM_ENVS" max_iterations="$iters" run_root="$RUN_ROOT" resume=$resume \
     time_budget_s="$BUDGET" agent.save_interval=25 ${extra//,/ } > "$log" 2>&1 &
   pids+=($!)

@@ -245,6 +245,35 @@ def _attach_arm(spec: mujoco.MjSpec, arm: Mapping, robot: str) -> None:
     spec.attach(arm_spec, prefix=ARM_PREFIX, site=site)
 
 
+ARM_DYNAMICS_KEYS = ("armature", "damping")
+
+
+def arm_joint_dynamics(arm: Mapping, where: str) -> dict:
+    """The arm group with `armature` and `damping` taken from the chosen `dynamics_sets[dynamics]`.
+
+    Two sets ship per arm (conf/robot/*.yaml): `ideal` (PD joints with a small rotor inertia, as we read
+    the paper's simulation) and `servo` (the Dynamixel back-EMF damping and reflected inertia, robot-facts
+    §B7). Giving `armature`/`damping` directly as well would leave two sources for one number: an error.
+    """
+    if "dynamics" not in arm:
+        return dict(arm)  # plain group: armature and damping given directly
+    sets = _get(arm, "dynamics_sets", where)
+    choice = arm["dynamics"]
+    if choice not in sets:
+        raise RobotConfigError(f"{where}.dynamics: unknown set {choice!r}; valid: {sorted(sets)}")
+    both = [k for k in ARM_DYNAMICS_KEYS if k in arm]
+    if both:
+        raise RobotConfigError(
+            f"{where}: {both} given both directly and through dynamics={choice!r}; "
+            f"set robot.arm.dynamics_sets.{choice}.<key> instead"
+        )
+    chosen = sets[choice] or {}
+    missing = [k for k in ARM_DYNAMICS_KEYS if k not in chosen]
+    if missing:
+        raise RobotConfigError(f"{where}.dynamics_sets.{choice}: missing {missing}")
+    return {**arm, **{k: chosen[k] for k in ARM_DYNAMICS_KEYS}}
+
+
 def _group_params(group: Mapping, joints: tuple[str, ...], where: str) -> dict[str, np.ndarray]:
     return {
         k: _per_joint(_get(group, k, where), joints, f"{where}.{k}")
@@ -276,7 +305,7 @@ def build_spec(robot_cfg: Any, sim_cfg: Any) -> tuple[mujoco.MjSpec, dict]:
     if rc.get("arm") is not None:
         arm = rc["arm"]
         _attach_arm(spec, arm, name)
-        arm_p = _group_params(arm, ARM_JOINTS, f"robot {name!r}: arm")
+        arm_p = _group_params(arm_joint_dynamics(arm, f"robot {name!r}: arm"), ARM_JOINTS, f"robot {name!r}: arm")
         params = {k: np.concatenate([params[k], arm_p[k]]) for k in params}
         joints += list(ARM_JOINT_NAMES)
 
