@@ -20,6 +20,7 @@ import torch
 from omegaconf import DictConfig, OmegaConf
 
 from tailwarp.env import make_env
+from tailwarp.sim.batched_sim import resolve_device
 
 
 def _sync(device: torch.device) -> None:
@@ -53,16 +54,35 @@ def step_breakdown(env, repeats: int) -> dict[str, float]:
     return {k: 1e3 * _timed(fn, repeats, dev) for k, fn in parts.items()}
 
 
-def _gpu_memory(device: torch.device) -> dict[str, float]:
+def _gpu_in_use(device: torch.device) -> float:
+    free, total = torch.cuda.mem_get_info(device)
+    return (total - free) / 1e9
+
+
+def _gpu_memory(device: torch.device, in_use_before_gb: float) -> dict[str, float]:
+    """Device memory: all allocators (`cudaMemGetInfo`), also what this bench added, and torch's peak.
+
+    `bench_gb` (= in use now − in use before the env was built) is the figure to compare: in a Hydra
+    multirun the earlier jobs' memory is not all given back, so `in_use_gb` grows from job to job."""
     if device.type != "cuda":
         return {}
-    free, total = torch.cuda.mem_get_info(device)
-    return {"in_use_gb": (total - free) / 1e9, "torch_peak_gb": torch.cuda.max_memory_allocated(device) / 1e9}
+    now = _gpu_in_use(device)
+    return {"in_use_gb": now, "bench_gb": now - in_use_before_gb,
+            "torch_peak_gb": torch.cuda.max_memory_allocated(device) / 1e9}
 
 
 def run_bench(cfg: DictConfig) -> dict:
     steps = int(cfg.bench.steps)
     train_iterations = int(cfg.bench.train_iterations)
+    want = torch.device(resolve_device(str(cfg.device)))
+    cuda = want.type == "cuda"
+    if cuda:  # a clean slate for the memory figures (multirun: earlier jobs ran in this process)
+        import gc
+
+        gc.collect()
+        torch.cuda.empty_cache()
+        torch.cuda.reset_peak_memory_stats()
+    in_use_before = _gpu_in_use(want) if cuda else 0.0
     env = make_env(cfg)
     dev, n = env.device, env.num_envs
     print(f"[bench] robot={cfg.robot.name} task={cfg.task.name} num_envs={n} device={dev} "
@@ -97,7 +117,7 @@ def run_bench(cfg: DictConfig) -> dict:
         "physics_steps_per_s": physics, "env_steps_per_s": env_rate,
         "env_over_physics": env_rate / (physics / env.decimation),
         "train_steps_per_s": train_rate, "step_breakdown_ms": breakdown,
-        "env_step_ms": 1e3 * env_s, "gpu_memory_gb": _gpu_memory(dev),
+        "env_step_ms": 1e3 * env_s, "gpu_memory_gb": _gpu_memory(dev, in_use_before),
     }
     print(json.dumps(result, indent=2), flush=True)
     if cfg.get("out"):

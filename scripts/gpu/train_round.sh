@@ -11,6 +11,11 @@
 set -u
 BUDGET=${BUDGET:-480}; NUM_ENVS=${NUM_ENVS:-4096}; RUN_ROOT=${RUN_ROOT:-runs}; STARTUP=${STARTUP:-90}
 mkdir -p "$OUT/logs"
+# UNPACK=DIR: first unpack DIR/run-*.tgz (what an earlier round packed) into RUN_ROOT, to resume on a fresh
+# machine. Carry DIR with `.devkit/b/env.sh` alone once the kit is installed (docs/training.md).
+if [ -n "${UNPACK:-}" ]; then
+  for f in "$UNPACK"/run-*.tgz; do [ -e "$f" ] || continue; tar xzf "$f" -C "$RUN_ROOT" && echo "[round] unpacked $f"; done
+fi
 pids=()
 for job in "$@"; do
   IFS=: read -r task robot stage iters extra <<< "$job"

@@ -1,7 +1,8 @@
 mode: train
 device: cuda
-num_envs: 4096
+num_envs: 8192
 max_iterations: 3000
+time_budget_s: 360.0
 seed: 0
 run_root: /work/main/runs
 init_from: null
@@ -9,6 +10,9 @@ resume: false
 checkpoint: null
 out: null
 eval: {}
+bench:
+  steps: 200
+  train_iterations: 5
 robot:
   name: none
   arm_locked: false
@@ -58,6 +62,7 @@ task:
           ground: 5.0
         params:
           scale: 2.5
+          power: 1.0
       lin_vel:
         fn: lin_vel_tracking
         k:
@@ -120,7 +125,7 @@ task:
     angle_deg:
     - 90.0
     - 120.0
-    axis: x
+    axis: 'y'
     yaw_deg:
     - -180.0
     - 180.0

@@ -1,7 +1,8 @@
 mode: train
 device: cuda
-num_envs: 4096
+num_envs: 8192
 max_iterations: 3000
+time_budget_s: 360.0
 seed: 0
 run_root: /work/main/runs
 init_from: null
@@ -9,6 +10,9 @@ resume: false
 checkpoint: null
 out: null
 eval: {}
+bench:
+  steps: 200
+  train_iterations: 5
 robot:
   name: viperx
   arm_locked: false
@@ -58,20 +62,26 @@ robot:
       forearm_roll: 10.6
       wrist_angle: 10.6
       wrist_rotate: 4.1
-    armature:
-      waist: 0.15
-      shoulder: 0.3
-      elbow: 0.3
-      forearm_roll: 0.15
-      wrist_angle: 0.15
-      wrist_rotate: 0.045
-    damping:
-      waist: 3.4
-      shoulder: 6.7
-      elbow: 6.7
-      forearm_roll: 3.4
-      wrist_angle: 3.4
-      wrist_rotate: 0.85
+    dynamics: ideal
+    dynamics_sets:
+      ideal:
+        armature: 0.01
+        damping: 0.1
+      servo:
+        armature:
+          waist: 0.15
+          shoulder: 0.3
+          elbow: 0.3
+          forearm_roll: 0.15
+          wrist_angle: 0.15
+          wrist_rotate: 0.045
+        damping:
+          waist: 3.4
+          shoulder: 6.7
+          elbow: 6.7
+          forearm_roll: 3.4
+          wrist_angle: 3.4
+          wrist_rotate: 0.85
     frictionloss: 0.1
 task:
   rewards:
@@ -100,6 +110,7 @@ task:
           ground: 5.0
         params:
           scale: 2.5
+          power: 1.0
       lin_vel:
         fn: lin_vel_tracking
         k:
@@ -162,7 +173,7 @@ task:
     angle_deg:
     - 90.0
     - 120.0
-    axis: x
+    axis: 'y'
     yaw_deg:
     - -180.0
     - 180.0

@@ -1,7 +1,8 @@
 mode: train
 device: cuda
-num_envs: 4096
+num_envs: 8192
 max_iterations: 3000
+time_budget_s: 360.0
 seed: 0
 run_root: /work/main/runs
 init_from: null
@@ -9,6 +10,9 @@ resume: false
 checkpoint: null
 out: null
 eval: {}
+bench:
+  steps: 200
+  train_iterations: 5
 robot:
   name: widowx
   arm_locked: false
@@ -58,20 +62,26 @@ robot:
       forearm_roll: 4.1
       wrist_angle: 4.1
       wrist_rotate: 1.5
-    armature:
-      waist: 0.045
-      shoulder: 0.09
-      elbow: 0.09
-      forearm_roll: 0.045
-      wrist_angle: 0.045
-      wrist_rotate: 0.02
-    damping:
-      waist: 0.85
-      shoulder: 1.7
-      elbow: 1.7
-      forearm_roll: 0.85
-      wrist_angle: 0.85
-      wrist_rotate: 0.23
+    dynamics: ideal
+    dynamics_sets:
+      ideal:
+        armature: 0.01
+        damping: 0.1
+      servo:
+        armature:
+          waist: 0.045
+          shoulder: 0.09
+          elbow: 0.09
+          forearm_roll: 0.045
+          wrist_angle: 0.045
+          wrist_rotate: 0.02
+        damping:
+          waist: 0.85
+          shoulder: 1.7
+          elbow: 1.7
+          forearm_roll: 0.85
+          wrist_angle: 0.85
+          wrist_rotate: 0.23
     frictionloss: 0.1
 task:
   rewards:
@@ -100,6 +110,7 @@ task:
           ground: 5.0
         params:
           scale: 2.5
+          power: 1.0
       lin_vel:
         fn: lin_vel_tracking
         k:
@@ -162,7 +173,7 @@ task:
     angle_deg:
     - 90.0
     - 120.0
-    axis: x
+    axis: 'y'
     yaw_deg:
     - -180.0
     - 180.0

@@ -1,14 +1,18 @@
 mode: train
 device: cuda
-num_envs: 4096
+num_envs: 8192
 max_iterations: 3000
+time_budget_s: 360.0
 seed: 0
 run_root: /work/main/runs
-init_from: null
+init_from: runs/zoo/balance-none
 resume: false
 checkpoint: null
 out: null
 eval: {}
+bench:
+  steps: 200
+  train_iterations: 5
 robot:
   name: none
   arm_locked: false

@@ -1,14 +1,18 @@
 mode: train
 device: cuda
-num_envs: 4096
+num_envs: 8192
 max_iterations: 3000
+time_budget_s: 360.0
 seed: 0
 run_root: /work/main/runs
-init_from: null
+init_from: runs/zoo/balance-widowx
 resume: false
 checkpoint: null
 out: null
 eval: {}
+bench:
+  steps: 200
+  train_iterations: 5
 robot:
   name: widowx
   arm_locked: false
@@ -58,20 +62,26 @@ robot:
       forearm_roll: 4.1
       wrist_angle: 4.1
       wrist_rotate: 1.5
-    armature:
-      waist: 0.045
-      shoulder: 0.09
-      elbow: 0.09
-      forearm_roll: 0.045
-      wrist_angle: 0.045
-      wrist_rotate: 0.02
-    damping:
-      waist: 0.85
-      shoulder: 1.7
-      elbow: 1.7
-      forearm_roll: 0.85
-      wrist_angle: 0.85
-      wrist_rotate: 0.23
+    dynamics: ideal
+    dynamics_sets:
+      ideal:
+        armature: 0.01
+        damping: 0.1
+      servo:
+        armature:
+          waist: 0.045
+          shoulder: 0.09
+          elbow: 0.09
+          forearm_roll: 0.045
+          wrist_angle: 0.045
+          wrist_rotate: 0.02
+        damping:
+          waist: 0.85
+          shoulder: 1.7
+          elbow: 1.7
+          forearm_roll: 0.85
+          wrist_angle: 0.85
+          wrist_rotate: 0.23
     frictionloss: 0.1
 task:
   rewards:

@@ -1,14 +1,18 @@
 mode: train
 device: cuda
-num_envs: 4096
-max_iterations: 600
+num_envs: 8192
+max_iterations: 3000
+time_budget_s: 360.0
 seed: 0
 run_root: /work/main/runs
-init_from: null
+init_from: runs/zoo/turn-none
 resume: false
 checkpoint: null
 out: null
 eval: {}
+bench:
+  steps: 200
+  train_iterations: 5
 robot:
   name: none
   arm_locked: false
@@ -175,15 +179,19 @@ task:
         kind: turn_command
         force: null
 stage:
-  index: 1
-  init_from: null
+  index: 2
+  init_from: previous_stage
 curriculum:
-  name: iteration_sigmoid
+  name: reward_step
+  threshold: 4.75
   vx:
-    base: 1.0
-    amplitude: 1.5
-    rate: 0.008
-    midpoint: 500.0
+    base: 1.77
+    amplitude: 2.73
+    rate: 0.01
+    midpoint: 100.0
+  command_range:
+    base: 1
+    cap: 300
 agent:
   num_steps_per_env: 24
   save_interval: 25

@@ -1,14 +1,18 @@
 mode: train
 device: cuda
-num_envs: 4096
-max_iterations: 600
+num_envs: 8192
+max_iterations: 3000
+time_budget_s: 360.0
 seed: 0
 run_root: /work/main/runs
-init_from: null
+init_from: runs/zoo/turn-widowx
 resume: false
 checkpoint: null
 out: null
 eval: {}
+bench:
+  steps: 200
+  train_iterations: 5
 robot:
   name: widowx
   arm_locked: false
@@ -58,20 +62,26 @@ robot:
       forearm_roll: 4.1
       wrist_angle: 4.1
       wrist_rotate: 1.5
-    armature:
-      waist: 0.045
-      shoulder: 0.09
-      elbow: 0.09
-      forearm_roll: 0.045
-      wrist_angle: 0.045
-      wrist_rotate: 0.02
-    damping:
-      waist: 0.85
-      shoulder: 1.7
-      elbow: 1.7
-      forearm_roll: 0.85
-      wrist_angle: 0.85
-      wrist_rotate: 0.23
+    dynamics: ideal
+    dynamics_sets:
+      ideal:
+        armature: 0.01
+        damping: 0.1
+      servo:
+        armature:
+          waist: 0.045
+          shoulder: 0.09
+          elbow: 0.09
+          forearm_roll: 0.045
+          wrist_angle: 0.045
+          wrist_rotate: 0.02
+        damping:
+          waist: 0.85
+          shoulder: 1.7
+          elbow: 1.7
+          forearm_roll: 0.85
+          wrist_angle: 0.85
+          wrist_rotate: 0.23
     frictionloss: 0.1
 task:
   rewards:
@@ -217,15 +227,19 @@ task:
         kind: turn_command
         force: null
 stage:
-  index: 1
-  init_from: null
+  index: 2
+  init_from: previous_stage
 curriculum:
-  name: iteration_sigmoid
+  name: reward_step
+  threshold: 4.75
   vx:
-    base: 1.0
-    amplitude: 1.5
-    rate: 0.008
-    midpoint: 500.0
+    base: 1.77
+    amplitude: 2.73
+    rate: 0.01
+    midpoint: 100.0
+  command_range:
+    base: 1
+    cap: 300
 agent:
   num_steps_per_env: 24
   save_interval: 25

@@ -1,0 +1,62 @@
+"""The GPU round scripts (scripts/gpu/): packing runs for the trip back, unpacking them on a fresh
+machine, and resuming every job whose run folder exists. No GPU: `timeout` (which launches each
+training) is replaced by a stub that records its command line."""
+
+from __future__ import annotations
+
+import json
+import os
+import subprocess
+import sys
+import tarfile
+from pathlib import Path
+
+REPO = Path(__file__).resolve().parents[1]
+
+
+def _fake_run(root: Path, task: str, robot: str, stage: int) -> Path:
+    run = root / task / robot / f"stage{stage}" / "20260101-000000-seed0"
+    run.mkdir(parents=True)
+    (run / "manifest.json").write_text(json.dumps({"checkpoint": "model_5.pt", "iterations_done": 5, "status": "paused"}))
+    (run / "config.yaml").write_text("seed: 0\n")
+    for name in ("model_0.pt", "model_5.pt", "events.out.tfevents.1.host"):
+        (run / name).write_bytes(b"x" * 16)
+    return run
+
+
+def _pack(src: Path, out: Path) -> None:
+    subprocess.run([sys.executable, str(REPO / "scripts/gpu/pack_runs.py"), str(src), str(out)], check=True,
+                   capture_output=True, text=True)
+
+
+def test_pack_runs_keeps_what_resume_needs(tmp_path):
+    _fake_run(tmp_path / "runs", "turn", "none", 2)
+    _pack(tmp_path / "runs", tmp_path / "out")
+    with tarfile.open(tmp_path / "out" / "run-turn-none-stage2.tgz") as tar:
+        names = {Path(n).name for n in tar.getnames()}
+    assert names == {"manifest.json", "config.yaml", "model_5.pt", "events.out.tfevents.1.host"}  # not model_0
+
+
+def test_train_round_unpacks_resumes_and_packs(tmp_path):
+    _fake_run(tmp_path / "src", "turn", "none", 2)
+    _pack(tmp_path / "src", tmp_path / "carried")
+    stub = tmp_path / "bin"
+    stub.mkdir()
+    (stub / "timeout").write_text('#!/usr/bin/env bash\necho "$@" >> "$STUB_LOG"\n')
+    (stub / "timeout").chmod(0o755)
+    env = {**os.environ, "PATH": f"{stub}:{Path(sys.executable).parent}:{os.environ['PATH']}",
+           "OUT": str(tmp_path / "out"), "RUN_ROOT": str(tmp_path / "runs"), "UNPACK": str(tmp_path / "carried"),
+           "BUDGET": "60", "STARTUP": "30", "NUM_ENVS": "64", "STUB_LOG": str(tmp_path / "calls.txt")}
+    (tmp_path / "runs").mkdir()
+    res = subprocess.run(["bash", str(REPO / "scripts/gpu/train_round.sh"), "turn:none:2:10",
+                          "aerial:viperx:1:10:agent.a=1,agent.b=2"], cwd=REPO, env=env, capture_output=True, text=True)
+    assert res.returncode == 0, res.stderr
+    assert "[round] unpacked" in res.stdout
+    assert "turn/none/stage2 iterations=10 resume=true" in res.stdout  # its folder came in the carried tgz
+    assert "aerial/viperx/stage1 iterations=10 resume=false" in res.stdout
+    calls = (tmp_path / "calls.txt").read_text().splitlines()
+    aerial = next(c for c in calls if "task=aerial" in c)
+    assert aerial.startswith("-s INT 90 python -m tailwarp")  # BUDGET + STARTUP backstop
+    assert "time_budget_s=60" in aerial and "agent.a=1 agent.b=2" in aerial and "num_envs=64" in aerial
+    out = sorted(p.name for p in (tmp_path / "out").iterdir())
+    assert out == ["logs.tgz", "run-turn-none-stage2.tgz"]  # the stub trained nothing new for aerial
