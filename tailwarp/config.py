@@ -123,6 +123,7 @@ class TailwarpConfig:
     num_envs: int = 4096
     max_iterations: Optional[int] = None
     time_budget_s: Optional[float] = None
+    env_compile: bool = False  # torch.compile the env's torch side (tailwarp.env.TailwarpEnv.compile_torch_side)
     seed: int = 0
     run_root: str = "runs"
     init_from: Optional[str] = None

@@ -130,8 +130,21 @@ class TailwarpEnv(VecEnv):
         self._worst_bad_step = torch.zeros((), dtype=torch.long, device=dev)
         self.total_bad_worlds = 0
         self.keep_final_state = False  # set True to get extras["final_state"] (copies, so off in training)
+        if bool(cfg.get("env_compile", False)):
+            self.compile_torch_side()
 
         self.reset_all()
+
+    def compile_torch_side(self) -> None:
+        """`env_compile=true`: fuse the per-step torch work with torch.compile (static shapes, no
+        recompiles: the shapes never change and the terms read no Python numbers that change).
+
+        Compiled: the state derivation (run twice per step: after physics and after resets) and the
+        observation, reward and termination managers' `compute`. Not compiled: the physics (already one
+        captured warp graph) and the reset sampling (it draws from the env's torch.Generator)."""
+        self.state.compile()
+        for manager in (self.observations, self.rewards, self.terminations):
+            manager.compute = torch.compile(manager.compute, dynamic=False)
 
     @staticmethod
     def num_worlds_check(n: int) -> int:

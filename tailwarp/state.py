@@ -32,44 +32,54 @@ class RobotState:
         foot_of_geom[self.foot_geom_ids] = torch.arange(4, device=device)
         self._foot_of_geom = foot_of_geom
         self._floor = int(robot.floor_geom_id)
-        self._foot_hits = torch.zeros(n * 4, device=device)
-        self._nonfoot_hits = torch.zeros(n, device=device)
+        self._derive = derive_state  # compile() swaps in the fused version
         self.update()
 
     def update(self) -> None:
         """Recompute every derived quantity from the simulator's views (no host sync)."""
         sim = self.sim
         qpos, qvel = sim.qpos, sim.qvel
+        g1, g2, world, valid = sim.contact_pairs()
+        (self.rot, self.base_lin_vel_b, self.base_yaw, self.tilt_rad, self.joint_pos, self.joint_vel,
+         self.foot_pos_w, self.foot_contact, self.nonfoot_contact) = self._derive(
+            qpos, qvel, sim.geom_xpos, self.qpos_adr, self.dof_adr, self.foot_geom_ids,
+            g1, g2, world, valid, self._foot_of_geom, self._floor, self.num_worlds)
         self.base_pos_w = qpos[:, 0:3]
         self.base_quat_w = qpos[:, 3:7]
-        self.rot = quat_to_matrix(self.base_quat_w)
         self.body_x_w = self.rot[:, :, 0]
         self.body_z_w = self.rot[:, :, 2]
         self.base_lin_vel_w = qvel[:, 0:3]
-        self.base_lin_vel_b = torch.einsum("nji,nj->ni", self.rot, self.base_lin_vel_w)
         self.base_ang_vel_b = qvel[:, 3:6]
-        self.base_yaw = torch.atan2(self.rot[:, 1, 0], self.rot[:, 0, 0])
-        self.tilt_rad = torch.acos(self.rot[:, 2, 2].clamp(-1.0, 1.0))  # angle(body z, world z)
-        self.joint_pos = qpos[:, self.qpos_adr]
-        self.joint_vel = qvel[:, self.dof_adr]
         self.torque = sim.actuator_force
-        self.foot_pos_w = sim.geom_xpos[:, self.foot_geom_ids]
-        self._update_contacts()
 
-    def _update_contacts(self) -> None:
-        g1, g2, world, valid = self.sim.contact_pairs()
-        with_floor = valid & ((g1 == self._floor) | (g2 == self._floor))
-        other = torch.where(g1 == self._floor, g2, g1)
-        foot = self._foot_of_geom[other]
-        is_foot = with_floor & (foot >= 0)
-        self._foot_hits.zero_()
-        self._foot_hits.scatter_add_(0, world * 4 + foot.clamp_min(0), is_foot.float())
-        self._nonfoot_hits.zero_()
-        self._nonfoot_hits.scatter_add_(0, world, (with_floor & (foot < 0)).float())
-        self.foot_contact = self._foot_hits.view(-1, 4) > 0
-        self.nonfoot_contact = self._nonfoot_hits > 0
+    def compile(self) -> None:
+        """Fuse `derive_state` with torch.compile (fewer kernels per update; compiles on first call)."""
+        self._derive = torch.compile(derive_state, dynamic=False)
 
     def snapshot(self) -> dict[str, torch.Tensor]:
         """Copies of the quantities evaluation reads (taken before auto-reset overwrites a world)."""
         keys = ("base_pos_w", "base_yaw", "body_z_w", "tilt_rad", "foot_contact", "nonfoot_contact", "base_lin_vel_w")
         return {k: getattr(self, k).clone() for k in keys}
+
+
+def derive_state(qpos, qvel, geom_xpos, qpos_adr, dof_adr, foot_geom_ids, g1, g2, world, valid,
+                 foot_of_geom, floor: int, n: int):
+    """The arithmetic of `RobotState.update`, pure (no mutation), so torch.compile can fuse it.
+
+    Returns `(rot [N,3,3], base_lin_vel_b [N,3], base_yaw [N], tilt_rad [N], joint_pos [N,nu],
+    joint_vel [N,nu], foot_pos_w [N,4,3], foot_contact [N,4] bool, nonfoot_contact [N] bool)`.
+    Contacts: `(g1, g2, world, valid)` is the flat contact pool (`BatchedSim.contact_pairs`); a
+    touching pair with the floor counts for the foot it names, or as a non-foot contact.
+    """
+    rot = quat_to_matrix(qpos[:, 3:7])
+    base_lin_vel_b = torch.einsum("nji,nj->ni", rot, qvel[:, 0:3])
+    base_yaw = torch.atan2(rot[:, 1, 0], rot[:, 0, 0])
+    tilt_rad = torch.acos(rot[:, 2, 2].clamp(-1.0, 1.0))  # angle(body z, world z)
+    with_floor = valid & ((g1 == floor) | (g2 == floor))
+    foot = foot_of_geom[torch.where(g1 == floor, g2, g1)]
+    is_foot = with_floor & (foot >= 0)
+    foot_hits = torch.zeros(n * 4, device=qpos.device).scatter_add(0, world * 4 + foot.clamp_min(0), is_foot.float())
+    nonfoot_hits = torch.zeros(n, device=qpos.device).scatter_add(0, world, (with_floor & (foot < 0)).float())
+    return (rot, base_lin_vel_b, base_yaw, tilt_rad, qpos[:, qpos_adr], qvel[:, dof_adr],
+            geom_xpos[:, foot_geom_ids], foot_hits.view(-1, 4) > 0, nonfoot_hits > 0)
+

@@ -181,3 +181,25 @@ def test_locked_arm_variant_drives_only_the_legs():
         assert env.robot.arm_mass_kg > 2.0  # same mass as the moving arm
     finally:
         env.close()
+
+
+@pytest.mark.parametrize("task", ["aerial", "balance"])
+def test_env_compile_gives_the_eager_numbers(task):
+    """`env_compile=true` fuses the torch side; states, rewards, dones and observations stay the same.
+
+    aerial: constraint terminations and air/ground sections; balance: impulses and resets mid-rollout."""
+    envs = [make_small_env("robot=widowx", f"task={task}", "seed=3", "num_envs=8", f"env_compile={c}")
+            for c in ("false", "true")]
+    try:
+        assert "compute" in vars(envs[1].rewards) and "compute" not in vars(envs[0].rewards)  # swapped in
+        eager, fused = (rollout(e, 30, seed=1, scale=1.0) for e in envs)
+        for (q1, v1, r1, d1), (q2, v2, r2, d2) in zip(eager, fused):
+            torch.testing.assert_close(q2, q1, atol=1e-5, rtol=1e-5)
+            torch.testing.assert_close(r2, r1, atol=1e-4, rtol=1e-5)
+            assert torch.equal(d1, d2)
+        assert any(d.any() for *_, d in eager)  # some world did end and reset
+        o1, o2 = (e.get_observations() for e in envs)
+        torch.testing.assert_close(o2["policy"], o1["policy"], atol=1e-5, rtol=1e-5)
+    finally:
+        for e in envs:
+            e.close()
