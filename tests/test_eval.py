@@ -63,6 +63,31 @@ def test_turn_metrics_json_keys_and_values(tmp_path):
         assert v["heading_err_2s_deg"] == pytest.approx(0.0, abs=1e-6)
 
 
+def test_turn_repeats_are_summarised_and_the_first_episode_stays_the_table(tmp_path):
+    """eval.turn.repeats: `speeds` (and CSVs, figure) keep episode 0; `repeats` counts falls and takes
+    the median push-out of the episodes that did not fall."""
+    import dataclasses
+
+    base = _turn_record(offset=0.5)
+    extra = []
+    for tr in base.turn:  # episode 1: pushed out 1.5 m; episode 2: fell 0.1 s after the command
+        t1 = dataclasses.replace(tr, repeat=1, xy=tr.xy + (tr.t > 2.5)[:, None] * np.array([math.sin(TURN), -math.cos(TURN)]))
+        k = int(np.searchsorted(tr.t, 2.1))
+        t2 = dataclasses.replace(tr, repeat=2, t=tr.t[:k + 1], xy=tr.xy[:k + 1], yaw=tr.yaw[:k + 1], fell_at_s=float(tr.t[k]))
+        extra += [t1, t2]
+    rec = dataclasses.replace(base, turn=base.turn + extra)
+    m = json.loads(write_metrics_json(rec, tmp_path).read_text())
+    assert set(m) == {"task", "robot", "checkpoint", "speeds", "repeats"}
+    assert m["speeds"]["4.5"]["pushout_max_m"] == pytest.approx(0.5, abs=1e-9)  # episode 0 only
+    r = m["repeats"]["4.5"]
+    assert (r["episodes"], r["fell"], r["fell_before_command"], r["completed"]) == (3, 1, 0, 2)
+    assert r["pushout_max_m_median_completed"] == pytest.approx(1.0, abs=1e-9)  # median of 0.5 and 1.5
+    assert len(r["pushout_max_m_each"]) == 3
+    assert len(write_csvs(rec, tmp_path)) == 4  # one per speed, as without repeats
+    md = write_results_md([rec], tmp_path).read_text()
+    assert "Over 3 episodes per speed" in md and "1/3 / 1.00" in md
+
+
 def test_turn_csv_columns_and_sampling(tmp_path):
     rec = _turn_record()
     paths = write_csvs(rec, tmp_path)
@@ -186,6 +211,7 @@ def test_mode_eval_fresh_policy_writes_every_file(tmp_path, compose_cfg, task):
     assert f"task `{task}`" in md and "| none | none |" in md
     if task == "turn":
         assert set(m["speeds"]) == {"3.0", "4.5"}
+        assert "repeats" not in m  # eval.turn.repeats = 1
         assert all(set(v) == {"pushout_max_m", "t90_s", "heading_err_2s_deg"} for v in m["speeds"].values())
         with open(out / "turn_4.5.csv") as f:
             assert next(csv.reader(f)) == ["t", "x", "y", "yaw", "ideal_x", "ideal_y"]
@@ -236,3 +262,14 @@ def test_eval_settings_nested_flat_and_unknown():
         EvalSettings.from_mapping({"grid_stp": 1})
     with pytest.raises(KeyError, match="eval.turn.horizon_s"):
         EvalSettings.from_mapping({"turn": {"horizon_s": 1}})
+
+
+def test_mode_eval_turn_repeats_runs_one_world_per_episode(tmp_path, compose_cfg):
+    from tailwarp.eval import run_eval
+
+    cfg = compose_cfg("task=turn", "robot=none", "device=cpu", "mode=eval", f"out={tmp_path / 'eval'}")
+    cfg.checkpoint = str(fresh_checkpoint(cfg, tmp_path / "run" / "model_0.pt"))
+    out = run_eval(cfg, {"turn": {"speeds_mps": [3.0, 4.5], "repeats": 3, "command_time_s": 0.4, "after_s": 1.0}})
+    m = json.loads((out / "metrics.json").read_text())
+    assert set(m["speeds"]) == set(m["repeats"]) == {"3.0", "4.5"}
+    assert all(r["episodes"] == 3 and r["fell"] + r["completed"] == 3 for r in m["repeats"].values())

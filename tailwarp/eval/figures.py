@@ -50,7 +50,7 @@ def turn_figure(records: list[EvalRecord], path: Path) -> Path:
     cmap = plt.get_cmap(_SPEED_CMAP)
     col = {s: cmap(0.1 + 0.8 * i / max(1, len(speeds) - 1)) for i, s in enumerate(speeds)}
     for ax, rec in zip(axes, records):
-        for tr in rec.turn:
+        for tr in rec.first_turns():
             s = tr.sampled(SAMPLE_PERIOD_S)
             after = s["t"] >= 0
             x, y = _command_frame(tr, s["x"], s["y"])

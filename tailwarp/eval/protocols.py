@@ -41,6 +41,7 @@ class TurnSettings:
     turn_angle_deg: float = 135.0
     command_time_s: float = 3.0
     after_s: float = 3.0
+    repeats: int = 1  # episodes per speed, each its own world (own start-state noise); >1 adds `repeats` to metrics.json
 
 
 @dataclass
@@ -111,7 +112,7 @@ class EvalSettings:
 
     def num_scenarios(self, task: str) -> int:
         if task == "turn":
-            return len(self.turn.speeds_mps)
+            return len(self.turn.speeds_mps) * self.turn.repeats
         if task == "aerial":
             return len(self.aerial.heights_m) * len(self.aerial.angles_deg)
         if task == "balance":
@@ -233,19 +234,23 @@ def _steps(env, seconds: float) -> int:
 
 # ------------------------------------------------------------------------------------------- protocols
 def run_turn(env, policy, s: TurnSettings) -> tuple[list[TurnTrace], dict]:
-    n = len(s.speeds_mps)
+    if s.repeats < 1:
+        raise ValueError(f"eval.turn.repeats must be >= 1, got {s.repeats}")
+    runs = [(v, k) for v in s.speeds_mps for k in range(s.repeats)]  # world i = (speed, repeat)
+    speeds = [v for v, _ in runs]
+    n = len(runs)
     _check_worlds(env, n, "turn")
     env.reset_all()
     turn_step = _steps(env, s.command_time_s)
     angle = math.radians(s.turn_angle_deg)
-    env.commands.set(vx=_t(env, s.speeds_mps), vy=_t(env, np.zeros(n)), turn_angle_rad=_t(env, np.full(n, angle)),
+    env.commands.set(vx=_t(env, speeds), vy=_t(env, np.zeros(n)), turn_angle_rad=_t(env, np.full(n, angle)),
                      turn_step=_t(env, np.full(n, turn_step), torch.long))
     heading0 = env.commands.heading0.detach().to("cpu").numpy().astype(float).copy()
     ro = rollout(env, policy, turn_step + _steps(env, s.after_s))
     t_cmd = turn_step * env.dt
     return [TurnTrace(float(v), ro.world_t(i), ro.world("base_pos_w", i)[:, :2], ro.world("base_yaw", i), t_cmd,
-                      float(heading0[i]), float(heading0[i] + angle), ro.fell_at_s(i))
-            for i, v in enumerate(s.speeds_mps)], _info(ro)
+                      float(heading0[i]), float(heading0[i] + angle), ro.fell_at_s(i), repeat=k)
+            for i, (v, k) in enumerate(runs)], _info(ro)
 
 
 def run_aerial(env, policy, s: AerialSettings) -> tuple[list[AerialTrace], dict]:

@@ -30,6 +30,7 @@ class TurnTrace:
     heading_before_rad: float
     heading_after_rad: float
     fell_at_s: float | None = None  # first physical failure, if any (the trace ends there)
+    repeat: int = 0  # which episode of this speed (eval.turn.repeats; 0 = the one figures and CSVs show)
 
     def ideal_xy(self, t=None) -> np.ndarray:
         """The ideal path at times `t` ([T, 2]); NaN when the robot fell before the command."""
@@ -112,3 +113,7 @@ class EvalRecord:
     training_region_Ns: tuple[float, float] = (50.0, 100.0)
     protocol: dict = field(default_factory=dict)  # the settings used (written into results.md)
     outcome: dict = field(default_factory=dict)  # worlds, fell_worlds, diverged_worlds (results.md)
+
+    def first_turns(self) -> list[TurnTrace]:
+        """The first episode of every turn speed (what `speeds` in metrics.json, the CSVs and figures show)."""
+        return [tr for tr in self.turn if tr.repeat == 0]

@@ -58,11 +58,38 @@ def _nanmax(values) -> float:
     return float(v.max()) if v.size else math.nan
 
 
+def _nanmedian(values) -> float:
+    v = np.asarray([x for x in values if x is not None and math.isfinite(x)], dtype=float)
+    return float(np.median(v)) if v.size else math.nan
+
+
+def turn_repeats_summary(traces) -> dict:
+    """Per speed over its `eval.turn.repeats` episodes: `episodes`, `fell` (any physical failure),
+    `fell_before_command`, `completed` (no fall until the end of the recording), the medians of
+    `pushout_max_m` / `t90_s` over the completed episodes, and every episode's push-out."""
+    out = {}
+    for v in sorted({tr.speed_mps for tr in traces}):
+        runs = [tr for tr in traces if tr.speed_mps == v]
+        done = [tr for tr in runs if tr.fell_at_s is None]
+        out[speed_key(v)] = {
+            "episodes": len(runs),
+            "fell": sum(tr.fell_at_s is not None for tr in runs),
+            "fell_before_command": sum(tr.fell_at_s is not None and tr.fell_at_s < tr.t_cmd for tr in runs),
+            "completed": len(done),
+            "pushout_max_m_median_completed": _nanmedian(tr.metrics()["pushout_max_m"] for tr in done),
+            "t90_s_median_completed": _nanmedian(tr.metrics()["t90_s"] for tr in done),
+            "pushout_max_m_each": [tr.metrics()["pushout_max_m"] for tr in runs],
+        }
+    return out
+
+
 def metrics_dict(rec: EvalRecord) -> dict:
     """The content of ``metrics.json`` for one checkpoint (exactly the documented keys)."""
     out = {"task": rec.task, "robot": rec.robot, "checkpoint": rec.checkpoint}
     if rec.task == "turn":
-        out["speeds"] = {speed_key(tr.speed_mps): tr.metrics() for tr in rec.turn}
+        out["speeds"] = {speed_key(tr.speed_mps): tr.metrics() for tr in rec.first_turns()}
+        if any(tr.repeat > 0 for tr in rec.turn):
+            out["repeats"] = turn_repeats_summary(rec.turn)
     elif rec.task == "aerial":
         grid = [tr.metrics() for tr in rec.aerial]
         out["grid"] = grid
@@ -111,7 +138,7 @@ def write_csvs(rec: EvalRecord, out_dir: Path) -> list[Path]:
     out_dir = Path(out_dir)
     paths = []
     if rec.task == "turn":
-        for tr in rec.turn:
+        for tr in rec.first_turns():
             s = tr.sampled()
             rows = zip(*(s[c] for c in TURN_CSV_COLUMNS))
             paths.append(_write_csv(out_dir / f"turn_{speed_key(tr.speed_mps)}.csv", TURN_CSV_COLUMNS, rows))
@@ -154,11 +181,22 @@ def results_markdown(records: list[EvalRecord]) -> str:
             cells = [_num(m["speeds"].get(s, {}).get("pushout_max_m")) for s in speeds]
             at45 = m["speeds"].get("4.5", {})
             paper = PAPER["turn"]["pushout_max_m_4.5"].get(r.robot)
-            falls = ", ".join(f"{speed_key(tr.speed_mps)}: {tr.fell_at_s:.2f} s" for tr in r.turn
+            falls = ", ".join(f"{speed_key(tr.speed_mps)}: {tr.fell_at_s:.2f} s" for tr in r.first_turns()
                               if tr.fell_at_s is not None) or "none"
             lines.append(f"| {r.label} | {r.robot} | " + " | ".join(cells)
                          + f" | {_num(paper)} | {_num(at45.get('t90_s'))} | {_num(at45.get('heading_err_2s_deg'), '{:.1f}')}"
                          + f" | {falls} |")
+        if any("repeats" in m for m in md):
+            n = max(e["episodes"] for m in md for e in m.get("repeats", {}).values())
+            lines += ["", f"Over {n} episodes per speed (each world with its own start-state noise; the table above "
+                      "is the first of them): falls, and the median push-out of the episodes that did not fall.", ""]
+            head = "| checkpoint | robot | " + " | ".join(f"{s} m/s: falls / median push-out (m)" for s in speeds) + " |"
+            lines += [head, "|" + "---|" * (head.count("|") - 1)]
+            for r, m in zip(records, md):
+                reps = m.get("repeats", {})
+                cells = [f"{reps[s]['fell']}/{reps[s]['episodes']} / {_num(reps[s]['pushout_max_m_median_completed'])}"
+                         if s in reps else "–" for s in speeds]
+                lines.append(f"| {r.label} | {r.robot} | " + " | ".join(cells) + " |")
     elif task == "aerial":
         hs = sorted({tr.height_m for r in records for tr in r.aerial})
         an = sorted({tr.angle_deg for r in records for tr in r.aerial})
