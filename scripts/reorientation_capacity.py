@@ -7,7 +7,7 @@ largest rotation of body z toward world z within 0.5 s (the paper's Fig. 5 quant
 65° for none, WidowX, ViperX, reached by its trained policies).
 
     python scripts/reorientation_capacity.py [--angle 105] [--samples 400] [--joints arm|legs|all] [--axis x|y]
-        [--set arm.dynamics=servo ...]
+        [--set arm.dynamics=servo ...] [--paper-terminations]
 
 C MuJoCo on the CPU (same assembled model as training); deterministic for a given --seed.
 """
@@ -27,24 +27,44 @@ from tailwarp.robots.assembly import load_robot_cfg
 HORIZON_S = 0.5
 
 
-def rollout(mjm, robot, q0, targets, t_switch, dt_ctrl=0.02):
+PAPER_LIMITS = {"smooth": 2.0, "leg_torque_sq": 180.0, "leg_pos_sq": 5.0}  # conf/task/aerial.yaml terminations
+
+
+def rollout(mjm, robot, q0, targets, t_switch, dt_ctrl=0.02, limits=None):
+    """Best rotation toward upright (deg) within HORIZON_S. With `limits` (PAPER_LIMITS), the plan obeys
+    the aerial task's constraint terminations: the PD targets move toward the plan's targets by at most
+    ‖Δq_des‖² = smooth per control step (a ramp, instead of a jump), and a plan whose legs exceed
+    ‖τ‖² > leg_torque_sq or ‖q − q_nominal‖² > leg_pos_sq at a control step ends there (as training would)."""
     d = mujoco.MjData(mjm)
     d.qpos[:] = q0
+    d.ctrl[:] = robot.nominal_joint_pos
     mujoco.mj_forward(mjm, d)
     tilt0 = math.acos(np.clip(d.xmat[robot.trunk_body_id][8], -1, 1))
     best = 0.0
     steps = int(round(HORIZON_S / mjm.opt.timestep))
     per_ctrl = int(round(dt_ctrl / mjm.opt.timestep))
+    legs = robot.leg_ids
     for k in range(steps):
         if k % per_ctrl == 0:
-            d.ctrl[:] = targets[0] if k * mjm.opt.timestep < t_switch else targets[1]
+            if limits is not None and k > 0:
+                tau, q = d.actuator_force[legs], d.qpos[robot.qpos_adr[legs]]
+                if (tau @ tau > limits["leg_torque_sq"]
+                        or np.sum((q - robot.nominal_joint_pos[legs]) ** 2) > limits["leg_pos_sq"]):
+                    break  # terminated
+            goal = targets[0] if k * mjm.opt.timestep < t_switch else targets[1]
+            step = goal - d.ctrl
+            if limits is not None:
+                norm_sq = float(step @ step)
+                if norm_sq > limits["smooth"]:
+                    step = step * math.sqrt(limits["smooth"] / norm_sq)
+            d.ctrl[:] = d.ctrl + step
         mujoco.mj_step(mjm, d)
         tilt = math.acos(np.clip(d.xmat[robot.trunk_body_id][8], -1, 1))
         best = max(best, tilt0 - tilt)
     return math.degrees(best)
 
 
-def capacity(name, angle_deg, samples, joints, rng, sim_cfg, axis="y", overrides=()):
+def capacity(name, angle_deg, samples, joints, rng, sim_cfg, axis="y", overrides=(), limits=None):
     robot_cfg = OmegaConf.merge(load_robot_cfg(name), OmegaConf.from_dotlist(list(overrides)))
     robot = build_robot(robot_cfg, sim_cfg)
     mjm = robot.mjm
@@ -63,7 +83,7 @@ def capacity(name, angle_deg, samples, joints, rng, sim_cfg, axis="y", overrides
         targets = np.tile(robot.nominal_joint_pos, (2, 1))
         targets[:, ids] = rng.uniform(lo[ids], hi[ids], size=(2, len(ids)))
         t_switch = rng.uniform(0.0, HORIZON_S)
-        r = rollout(mjm, robot, q0, targets, t_switch)
+        r = rollout(mjm, robot, q0, targets, t_switch, limits=limits)
         if r > best:
             best, best_plan = r, (targets[:, ids].round(2).tolist(), round(t_switch, 3))
     return best, best_plan
@@ -79,13 +99,16 @@ def main():
     ap.add_argument("--axis", choices=("x", "y"), default="y", help="y: pitch (task.start.axis default), x: roll")
     ap.add_argument("--set", nargs="*", default=[], metavar="KEY=VALUE",
                     help="robot config overrides, e.g. arm.dynamics=servo (robots without an arm ignore arm.*)")
+    ap.add_argument("--paper-terminations", action="store_true",
+                    help="obey the aerial constraint terminations (smoothness ramp, leg torque and position limits)")
     args = ap.parse_args()
+    limits = PAPER_LIMITS if args.paper_terminations else None
     sim_cfg = OmegaConf.load(__file__.rsplit("/scripts/", 1)[0] + "/conf/sim/default.yaml")
     for name in args.robots.split(","):
         rng = np.random.default_rng(args.seed)
         overrides = [o for o in args.set if name != "none" or not o.startswith("arm.")]
-        best, plan = capacity(name, args.angle, args.samples, args.joints, rng, sim_cfg, args.axis, overrides)
-        print(f"{name:7s} joints={args.joints:4s} axis={args.axis} drop {args.angle:.0f}°: best rotation toward upright in 0.5 s "
+        best, plan = capacity(name, args.angle, args.samples, args.joints, rng, sim_cfg, args.axis, overrides, limits)
+        print(f"{name:7s} joints={args.joints:4s} axis={args.axis}{' paper-terminations' if limits else ''} drop {args.angle:.0f}°: best rotation toward upright in 0.5 s "
               f"{best:5.1f}° over {args.samples} open-loop plans (switch at {plan[1] if plan else '-'} s)", flush=True)
 
 
