@@ -92,10 +92,13 @@ def resolve_checkpoint(cfg: DictConfig) -> Path:
     run_root = resolve_path(cfg.run_root)
     run = find_latest_run(run_root, task, robot, stage, finished=True) or zoo_policy(run_root, task, robot, stage)
     if run is None:
+        shipped = read_manifest(zoo_dir(run_root, task, robot)) or {}
+        other = (f"; the shipped policy there is of stage {shipped['stage']}: pass stage={shipped['stage']}"
+                 if "stage" in shipped else "")
         raise TrainError(
             f"checkpoint=null looks for the newest finished run in {stage_dir(run_root, task, robot, stage)}/ "
-            f"and a shipped policy in {zoo_dir(run_root, task, robot)}/, and found neither; train one "
-            f"(python -m tailwarp task={task} robot={robot} stage={stage}) or pass checkpoint=PATH"
+            f"and a shipped policy of stage {stage} in {zoo_dir(run_root, task, robot)}/, and found neither{other}; "
+            f"train one (python -m tailwarp task={task} robot={robot} stage={stage}) or pass checkpoint=PATH"
         )
     return run_checkpoint(run)
 

@@ -244,6 +244,12 @@ def test_policy_helpers_for_eval(tmp_path):
     assert torch.equal(runner.alg._raw_actor.state_dict()["mlp.0.weight"], data["actor_state_dict"]["mlp.0.weight"])
     with pytest.raises(TrainError, match="found neither"):
         resolve_checkpoint(compose(*TINY, f"run_root={tmp_path}", "robot=none"))
+    # a shipped policy of the other stage: the error says which stage to ask for
+    zoo = tmp_path / "zoo" / "turn-none"
+    zoo.mkdir(parents=True)
+    (zoo / "manifest.json").write_text(json.dumps({"task": "turn", "robot": "none", "stage": 2}))
+    with pytest.raises(TrainError, match="shipped policy there is of stage 2: pass stage=2"):
+        resolve_checkpoint(compose(*TINY, f"run_root={tmp_path}", "robot=none"))
 
 
 def test_sweep_summary_reports_failed_jobs(tmp_path, capsys):

@@ -4,7 +4,7 @@
 - `kind: stand`: trunk at the robot's nominal height + `clearance_m`, upright, yaw U(yaw_deg),
   joints at the nominal pose + U(±joint_noise_rad), at rest.
 - `kind: drop` (aerial): trunk height U(height_m), rotated by U(angle_deg) about the body axis
-  `axis` (`x`: a roll, the body's long axis, default; `y`: a pitch) with a random sign, then a yaw
+  `axis` (`y`: a pitch, the default; `x`: a roll about the body's long axis) with a random sign, then a yaw
   U(yaw_deg) about world z; joints nominal; at rest (zero velocity), as the paper's drops.
 """
 
@@ -29,7 +29,7 @@ class StartStates:
         self.nominal = torch.tensor(robot.nominal_joint_pos, dtype=torch.float32, device=device)
         self.nominal_height = float(robot.nominal_base_height)
         self.nv = robot.mjm.nv
-        axis = str(cfg.get("axis", "x"))
+        axis = str(cfg.get("axis", "y"))
         if axis not in ("x", "y"):
             raise ValueError(f"task.start.axis must be x|y, got {axis!r}")
         self.axis = torch.tensor([1.0, 0.0, 0.0] if axis == "x" else [0.0, 1.0, 0.0], device=device)
