@@ -118,6 +118,9 @@ def test_experiment_presets_compose_and_validate(name):
                 "paper_aerial": ("aerial", 1), "paper_balance": ("balance", 1)}[name]
     assert (task_name(cfg), cfg.stage.index) == expected
     assert cfg.num_envs == 4096
+    if name == "paper_aerial":  # exploration kept under the smoothness termination (docs/training.md)
+        dist = cfg.agent.actor.distribution_cfg
+        assert dist.init_std == 0.5 and list(dist.std_range) == [1.0e-6, 0.5]
 
 
 @pytest.mark.parametrize("name", ["tiny", "short"])

@@ -12,6 +12,11 @@ agent:
   actor:
     distribution_cfg:
       init_std: 0.5   # with 1.0, half of all first-iteration steps ended on the smoothness termination (session 1)
+      # Cap the exploration std (not a reward change). The entropy bonus grew session 2's std from 0.5 to
+      # 0.56-0.67 in 230 iterations, and noise alone then trips the smoothness rule ||dq_des||^2 > 2:
+      # with 18 joints and std 0.66 on 11 % of steps (97 % of drops end within 30 steps), with std 0.5
+      # on 0.05 % (scripts/diagnose_smoothness.py, docs/training.md). Untrained with the cap so far.
+      std_range: [1.0e-6, 0.5]
 hydra:
   sweeper:
     params:
