@@ -45,7 +45,9 @@ def _balance_record(robot="none"):
     for y in (-100.0, -50.0, 0.0, 50.0, 100.0):
         for z in (-100.0, -50.0, 0.0, 50.0, 100.0):
             if math.hypot(y, z) <= 100.0 + 1e-9:
-                pts.append(BalancePoint((0.0, y, z), survived=abs(y) < 75.0))
+                # |y| = 100: fell at 1.0 s, before the push at 2.5 s; other losses fell after it; survivors never
+                fell = 1.0 if abs(y) == 100.0 else (3.0 if abs(y) >= 75.0 else None)
+                pts.append(BalancePoint((0.0, y, z), survived=abs(y) < 75.0, t_impulse_s=2.5, fell_at_s=fell))
     pts.append(BalancePoint((100.0, 0.0, 0.0), survived=True))
     return EvalRecord("balance", robot, "/c.pt", robot, balance=pts)
 
@@ -118,8 +120,11 @@ def test_aerial_metrics(tmp_path):
 def test_balance_metrics(tmp_path):
     rec = _balance_record()
     m = json.loads(write_metrics_json(rec, tmp_path).read_text())
-    assert set(m) == {"task", "robot", "checkpoint", "grid", "survival_rate", "survival_rate_in_training_region"}
+    assert set(m) == {"task", "robot", "checkpoint", "grid", "survival_rate", "survival_rate_in_training_region",
+                      "fell_before_impulse_rate"}
     assert set(m["grid"][0]) == {"impulse_Ns", "survived"}
+    before = [abs(p.impulse_Ns[1]) == 100.0 for p in rec.balance]  # the points the record fell before the push
+    assert m["fell_before_impulse_rate"] == pytest.approx(np.mean(before)) and 0 < m["fell_before_impulse_rate"] < 1
     s = np.array([g["survived"] for g in m["grid"]])
     J = np.array([g["impulse_Ns"] for g in m["grid"]])
     assert m["survival_rate"] == pytest.approx(s.mean())
@@ -167,7 +172,8 @@ SMALL = {"turn": {"speeds_mps": [3.0, 4.5], "command_time_s": 0.4, "after_s": 2.
          "balance": {"grid_step_Ns": 100.0, "impulse_time_s": 0.2, "window_s": 3.0}}
 KEYS = {"turn": {"task", "robot", "checkpoint", "speeds"},
         "aerial": {"task", "robot", "checkpoint", "grid", "success_rate", "max_rotation_deg_0_5s"},
-        "balance": {"task", "robot", "checkpoint", "grid", "survival_rate", "survival_rate_in_training_region"}}
+        "balance": {"task", "robot", "checkpoint", "grid", "survival_rate", "survival_rate_in_training_region",
+                    "fell_before_impulse_rate"}}
 FILES = {"turn": ["turn_3.0.csv", "turn_4.5.csv", "turn_trajectories.png"],
          "aerial": ["aerial_tilt.csv", "aerial_rotation.png"],
          "balance": ["balance_grid.csv", "balance_survival.png"]}

@@ -102,6 +102,9 @@ def metrics_dict(rec: EvalRecord) -> dict:
                        for p in rec.balance]
         out["survival_rate"] = M.survival_rate(s)
         out["survival_rate_in_training_region"] = M.survival_rate_in_training_region(J, s, rec.training_region_Ns)
+        # a fall before the push is a walking failure, not a push the robot lost (both count as not survived)
+        before = [p.fell_at_s is not None and p.fell_at_s < p.t_impulse_s for p in rec.balance]
+        out["fell_before_impulse_rate"] = float(np.mean(before)) if before else math.nan
     else:
         raise ValueError(f"unknown task {rec.task!r}; expected turn, aerial or balance")
     return _clean(out)
@@ -224,12 +227,13 @@ def results_markdown(records: list[EvalRecord]) -> str:
         lo, hi = records[0].training_region_Ns
         lines += [f"Walking at 1 m/s, one impulse on the trunk; survived = no fall within 3 s. Training "
                   f"region: {lo:g} ≤ |J| ≤ {hi:g} N·s. Paper: 71.5 % without the arm, 81.5 % with it.", ""]
-        lines += ["| checkpoint | robot | points | survival rate | paper | in training region |",
-                  "|---|---|---|---|---|---|"]
+        lines += ["| checkpoint | robot | points | survival rate | paper | in training region | fell before the push |",
+                  "|---|---|---|---|---|---|---|"]
         for r, m in zip(records, md):
             lines.append(f"| {r.label} | {r.robot} | {len(m['grid'])} | {_num(m['survival_rate'], pct=True)} | "
                          f"{_num(PAPER['balance']['survival_rate'].get(r.robot), pct=True)} | "
-                         f"{_num(m['survival_rate_in_training_region'], pct=True)} |")
+                         f"{_num(m['survival_rate_in_training_region'], pct=True)} | "
+                         f"{_num(m['fell_before_impulse_rate'], pct=True)} |")
     lines += ["", "Checkpoints:", ""]
     for r in records:
         o = r.outcome
