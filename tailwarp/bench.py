@@ -5,6 +5,7 @@ Printed (and written as JSON to `out` when given):
 - `env_steps_per_s`: world control-steps/s of `env.step` (random actions, auto-resets included);
 - `env_over_physics`: env_steps_per_s ÷ (physics_steps_per_s ÷ decimation): 1.0 = no overhead;
 - `train_steps_per_s`: env steps/s of rsl_rl PPO iterations (collection + update);
+- `train_iteration_s`: rsl_rl's own split of one iteration, `collect_s` and `learn_s` (mean);
 - `step_breakdown_ms`: each part of one env step timed alone (synchronised), to see where time goes;
 - `gpu_memory_gb`: device memory in use (all allocators, from `cudaMemGetInfo`) and torch's peak.
 """
@@ -71,6 +72,22 @@ def _gpu_memory(device: torch.device, in_use_before_gb: float) -> dict[str, floa
             "torch_peak_gb": torch.cuda.max_memory_allocated(device) / 1e9}
 
 
+def _record_iteration_times(runner) -> dict[str, list[float]]:
+    """rsl_rl's own split of each PPO iteration, as it hands it to its logger: `collect_s` (acting and
+    env steps) and `learn_s` (returns and the update). Host clocks without a device sync, so GPU work
+    queued during collection can land in `learn_s`; their sum is the iteration."""
+    times: dict[str, list[float]] = {"collect_s": [], "learn_s": []}
+    log = runner.logger.log
+
+    def log_and_record(**kw):
+        times["collect_s"].append(float(kw["collect_time"]))
+        times["learn_s"].append(float(kw["learn_time"]))
+        return log(**kw)
+
+    runner.logger.log = log_and_record
+    return times
+
+
 def run_bench(cfg: DictConfig) -> dict:
     steps = int(cfg.bench.steps)
     train_iterations = int(cfg.bench.train_iterations)
@@ -98,25 +115,27 @@ def run_bench(cfg: DictConfig) -> dict:
         breakdown = step_breakdown(env, max(10, steps // 4))
     env_rate = n / env_s
 
-    train_rate = None
+    train_rate, train_split = None, None
     if train_iterations > 0:
         from rsl_rl.runners import OnPolicyRunner
 
         train_cfg = copy.deepcopy(OmegaConf.to_container(cfg.agent, resolve=True))
         runner = OnPolicyRunner(env, train_cfg, log_dir=None, device=str(dev))
         runner.learn(1)  # warm-up (allocations, first update)
+        split = _record_iteration_times(runner)
         _sync(dev)
         t0 = time.perf_counter()
         runner.learn(train_iterations)
         _sync(dev)
         train_rate = train_iterations * env.num_steps_per_env * n / (time.perf_counter() - t0)
+        train_split = {k: sum(v) / len(v) for k, v in split.items()} if split["collect_s"] else None
 
     result = {
         "device": name, "robot": str(cfg.robot.name), "task": str(cfg.task.name), "num_envs": n,
         "decimation": env.decimation, "timestep": float(cfg.sim.timestep),
         "physics_steps_per_s": physics, "env_steps_per_s": env_rate,
         "env_over_physics": env_rate / (physics / env.decimation),
-        "train_steps_per_s": train_rate, "step_breakdown_ms": breakdown,
+        "train_steps_per_s": train_rate, "train_iteration_s": train_split, "step_breakdown_ms": breakdown,
         "env_step_ms": 1e3 * env_s, "gpu_memory_gb": _gpu_memory(dev, in_use_before),
     }
     print(json.dumps(result, indent=2), flush=True)

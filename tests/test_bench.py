@@ -17,3 +17,5 @@ def test_bench_reports_physics_env_training_and_breakdown(tmp_path):
     assert result["decimation"] == 4 and result["num_envs"] == 4 and result["device"] == "cpu"
     assert set(result["step_breakdown_ms"]) == {"physics", "state_update", "terminations", "rewards", "observations", "reset_none"}
     assert result["gpu_memory_gb"] == {}  # CPU: no device memory to report
+    split = result["train_iteration_s"]
+    assert set(split) == {"collect_s", "learn_s"} and split["collect_s"] > 0 and split["learn_s"] > 0
