@@ -7,7 +7,7 @@ largest rotation of body z toward world z within 0.5 s (the paper's Fig. 5 quant
 65° for none, WidowX, ViperX, reached by its trained policies).
 
     python scripts/reorientation_capacity.py [--angle 105] [--samples 400] [--joints arm|legs|all] [--axis x|y]
-        [--set arm.dynamics=servo ...] [--paper-terminations]
+        [--set arm.dynamics=servo ...] [--paper-terminations [--limit leg_torque_sq=inf ...]]
 
 C MuJoCo on the CPU (same assembled model as training); deterministic for a given --seed.
 """
@@ -101,14 +101,25 @@ def main():
                     help="robot config overrides, e.g. arm.dynamics=servo (robots without an arm ignore arm.*)")
     ap.add_argument("--paper-terminations", action="store_true",
                     help="obey the aerial constraint terminations (smoothness ramp, leg torque and position limits)")
+    ap.add_argument("--limit", nargs="*", default=[], metavar="KEY=VALUE",
+                    help=f"with --paper-terminations: change one limit, e.g. leg_torque_sq=inf (keys {sorted(PAPER_LIMITS)})")
     args = ap.parse_args()
-    limits = PAPER_LIMITS if args.paper_terminations else None
+    limits = None
+    if args.paper_terminations:
+        limits = dict(PAPER_LIMITS)
+        for item in args.limit:
+            key, _, value = item.partition("=")
+            if key not in limits:
+                ap.error(f"--limit {item}: unknown key {key!r}; keys: {sorted(limits)}")
+            limits[key] = float(value)
+    elif args.limit:
+        ap.error("--limit needs --paper-terminations")
     sim_cfg = OmegaConf.load(__file__.rsplit("/scripts/", 1)[0] + "/conf/sim/default.yaml")
     for name in args.robots.split(","):
         rng = np.random.default_rng(args.seed)
         overrides = [o for o in args.set if name != "none" or not o.startswith("arm.")]
         best, plan = capacity(name, args.angle, args.samples, args.joints, rng, sim_cfg, args.axis, overrides, limits)
-        print(f"{name:7s} joints={args.joints:4s} axis={args.axis}{' paper-terminations' if limits else ''} drop {args.angle:.0f}°: best rotation toward upright in 0.5 s "
+        print(f"{name:7s} joints={args.joints:4s} axis={args.axis}{' limits ' + str(limits) if limits else ''} drop {args.angle:.0f}°: best rotation toward upright in 0.5 s "
               f"{best:5.1f}° over {args.samples} open-loop plans (switch at {plan[1] if plan else '-'} s)", flush=True)
 
 
