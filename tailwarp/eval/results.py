@@ -69,16 +69,16 @@ def turn_repeats_summary(traces) -> dict:
     `pushout_max_m` / `t90_s` over the completed episodes, and every episode's push-out."""
     out = {}
     for v in sorted({tr.speed_mps for tr in traces}):
-        runs = [tr for tr in traces if tr.speed_mps == v]
-        done = [tr for tr in runs if tr.fell_at_s is None]
+        runs = [(tr, tr.metrics()) for tr in traces if tr.speed_mps == v]
+        done = [m for tr, m in runs if tr.fell_at_s is None]
         out[speed_key(v)] = {
             "episodes": len(runs),
-            "fell": sum(tr.fell_at_s is not None for tr in runs),
-            "fell_before_command": sum(tr.fell_at_s is not None and tr.fell_at_s < tr.t_cmd for tr in runs),
+            "fell": sum(tr.fell_at_s is not None for tr, _ in runs),
+            "fell_before_command": sum(tr.fell_at_s is not None and tr.fell_at_s < tr.t_cmd for tr, _ in runs),
             "completed": len(done),
-            "pushout_max_m_median_completed": _nanmedian(tr.metrics()["pushout_max_m"] for tr in done),
-            "t90_s_median_completed": _nanmedian(tr.metrics()["t90_s"] for tr in done),
-            "pushout_max_m_each": [tr.metrics()["pushout_max_m"] for tr in runs],
+            "pushout_max_m_median_completed": _nanmedian(m["pushout_max_m"] for m in done),
+            "t90_s_median_completed": _nanmedian(m["t90_s"] for m in done),
+            "pushout_max_m_each": [m["pushout_max_m"] for _, m in runs],
         }
     return out
 
