@@ -15,7 +15,8 @@ agent:
       # Cap the exploration std (not a reward change). The entropy bonus grew session 2's std from 0.5 to
       # 0.56-0.67 in 230 iterations, and noise alone then trips the smoothness rule ||dq_des||^2 > 2:
       # with 18 joints and std 0.66 on 11 % of steps (97 % of drops end within 30 steps), with std 0.5
-      # on 0.05 % (scripts/diagnose_smoothness.py, docs/training.md). Untrained with the cap so far.
+      # on 0.05 % (scripts/diagnose_smoothness.py, docs/training.md). 15 CPU iterations from the shipped
+      # ViperX policy: smoothness ends 51-62 % -> 47-53 % of episodes; a long run with it is still to do.
       std_range: [1.0e-6, 0.5]
 hydra:
   sweeper:
