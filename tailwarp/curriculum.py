@@ -1,13 +1,16 @@
 """Curricula over training iterations: what they schedule and the state they carry across resumes.
 
-A curriculum is told once per PPO iteration the iteration index and that iteration's mean per-step
-total reward (averaged over all worlds and the `num_steps_per_env` steps of the rollout), and
-answers with values the task's commands use:
+A curriculum is told once per PPO iteration the iteration index, that iteration's mean per-step
+total reward (averaged over all worlds and the `num_steps_per_env` steps of the rollout) and its
+survival (the fraction of the episodes that ended in the iteration by time-out, None if none ended),
+and answers with values the task uses:
 - `vx_mps`: the forward-speed command (replaces the task's sampled range), or absent;
-- `turn_window_steps`: the window in control steps in which the turn command is issued, or absent.
+- `turn_window_steps`: the window in control steps in which the turn command is issued, or absent;
+- `impulse_scale`: a factor on the impulse magnitudes of `task.events.impulse`, or absent.
 
 `conf/curriculum/` options: `none`, `iteration_sigmoid` (paper eq. 2, stage 1), `reward_step`
-(paper eqs. 3–4, stage 2). Its `state_dict()` holds plain Python numbers, saved in every checkpoint
+(paper eqs. 3–4, stage 2), `impulse_scale` (ours, for balance: not in the paper). Its `state_dict()`
+holds plain Python numbers, saved in every checkpoint
 and in `manifest.json`, and restored on resume.
 """
 
@@ -33,7 +36,7 @@ class Curriculum:
     def values(self) -> dict[str, float]:
         return {}
 
-    def on_iteration_end(self, mean_reward: float) -> None:
+    def on_iteration_end(self, mean_reward: float, survival: float | None = None) -> None:
         self.iteration += 1
 
     def state_dict(self) -> dict:
@@ -66,10 +69,10 @@ class RewardStep(Curriculum):
         super().__init__(cfg)
         self.reward_step = 0
 
-    def on_iteration_end(self, mean_reward: float) -> None:
+    def on_iteration_end(self, mean_reward: float, survival: float | None = None) -> None:
         if mean_reward > float(self.cfg.threshold):
             self.reward_step += 1
-        super().on_iteration_end(mean_reward)
+        super().on_iteration_end(mean_reward, survival)
 
     def values(self) -> dict[str, float]:
         v, w = self.cfg.vx, self.cfg.command_range
@@ -86,7 +89,43 @@ class RewardStep(Curriculum):
         self.reward_step = int(state.get("reward_step", 0))
 
 
-CURRICULA = {c.name: c for c in (Curriculum, IterationSigmoid, RewardStep)}
+class ImpulseScale(Curriculum):
+    """Survival-driven push strength (ours; the paper gives balance no curriculum).
+
+    The impulses of `task.events.impulse` are multiplied by `scale`, which starts at `start`, grows by
+    `step` after every iteration whose survival is at least `promote_at`, shrinks by `step` after one
+    below `demote_below` (null: never), and stays within [`start`, `max`]. Iterations in which no
+    episode ended leave it unchanged.
+    """
+
+    name = "impulse_scale"
+
+    def __init__(self, cfg):
+        super().__init__(cfg)
+        lo, hi = float(cfg.start), float(cfg.max)
+        if not 0.0 < lo <= hi:
+            raise ValueError(f"curriculum impulse_scale: need 0 < start <= max, got start={lo}, max={hi}")
+        self.scale = lo
+
+    def on_iteration_end(self, mean_reward: float, survival: float | None = None) -> None:
+        c = self.cfg
+        if survival is not None:
+            if survival >= float(c.promote_at):
+                self.scale += float(c.step)
+            elif c.get("demote_below") is not None and survival < float(c.demote_below):
+                self.scale -= float(c.step)
+            self.scale = min(max(self.scale, float(c.start)), float(c.max))
+        super().on_iteration_end(mean_reward, survival)
+
+    def values(self) -> dict[str, float]:
+        return {"impulse_scale": self.scale}
+
+    def load_state_dict(self, state: dict) -> None:
+        super().load_state_dict(state)
+        self.scale = float(state.get("impulse_scale", self.scale))
+
+
+CURRICULA = {c.name: c for c in (Curriculum, IterationSigmoid, RewardStep, ImpulseScale)}
 
 
 def build_curriculum(cfg) -> Curriculum:

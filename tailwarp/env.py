@@ -123,6 +123,7 @@ class TailwarpEnv(VecEnv):
         self._iter_steps = 0
         self._iter_reward = torch.zeros((), device=dev)
         self._iter_done = torch.zeros((), device=dev)
+        self._iter_timeouts = torch.zeros((), device=dev)
         self._iter_term_sums = torch.zeros(len(self.rewards.terms), device=dev)
         self._iter_causes = torch.zeros(len(self.terminations.names), device=dev)
         self._iter_bad = torch.zeros((), device=dev)
@@ -188,7 +189,7 @@ class TailwarpEnv(VecEnv):
         if self.keep_final_state:  # evaluation: the state of worlds before their auto-reset
             extras["final_state"] = self.state.snapshot()
         extras["bad_worlds"] = bad
-        self._accumulate_logs(reward, dones, fired, bad)
+        self._accumulate_logs(reward, dones, time_outs, fired, bad)
         self._reset(dones)
         obs = self.get_observations()
         self._roll_history()
@@ -232,11 +233,17 @@ class TailwarpEnv(VecEnv):
             self.commands.vx_override = float(values["vx_mps"])
         if "turn_window_steps" in values:
             self.commands.turn_window_steps = int(values["turn_window_steps"])
+        if "impulse_scale" in values:
+            if self.events is None:
+                raise ValueError(f"curriculum {self.curriculum.name!r} scales impulses, but task "
+                                 f"{self.cfg.task.name!r} has no task.events.impulse")
+            self.events.magnitude_scale = float(values["impulse_scale"])
 
-    def _accumulate_logs(self, reward, dones, fired, bad) -> None:
+    def _accumulate_logs(self, reward, dones, time_outs, fired, bad) -> None:
         self._iter_reward += reward.sum()
         d = dones.float()
         self._iter_done += d.sum()
+        self._iter_timeouts += time_outs.float().sum()
         self._iter_term_sums += (self.rewards.episode_sums * d[:, None]).sum(dim=0)
         self._iter_causes += (fired.float() * d[:, None]).sum(dim=0)
         self._iter_bad += bad.float().sum()
@@ -254,19 +261,23 @@ class TailwarpEnv(VecEnv):
         self._worst_bad_step.zero_()
         self.sim.check_bad_count(worst)
         mean_reward = (self._iter_reward / (self._iter_steps * self.num_envs)).item()
+        ended, timeouts = self._iter_done.item(), self._iter_timeouts.item()
+        survival = timeouts / ended if ended > 0 else None  # fraction of ended episodes that timed out
         episodes = self._iter_done.clamp_min(1.0)
         log = {f"Episode_Reward/{k}": self._iter_term_sums[i] / episodes for i, k in enumerate(self.rewards.names)}
         log.update({f"Episode_Termination/{k}": self._iter_causes[i] / episodes for i, k in enumerate(self.terminations.names)})
         log["Episode/length_s"] = self._iter_ep_len / episodes * self.dt
         log["Train/mean_step_reward"] = torch.tensor(mean_reward)
+        if survival is not None:
+            log["Episode/survival"] = torch.tensor(survival)
         bad = int(self._iter_bad.item())
         self.total_bad_worlds += bad
         log["Sim/bad_worlds"] = torch.tensor(float(bad))
-        self.curriculum.on_iteration_end(mean_reward)
+        self.curriculum.on_iteration_end(mean_reward, survival)
         self._apply_curriculum()
         log.update({f"Curriculum/{k}": torch.tensor(float(v)) for k, v in self.curriculum.values().items()})
         self._iter_steps = 0
-        for buf in (self._iter_reward, self._iter_done, self._iter_term_sums, self._iter_causes, self._iter_bad, self._iter_ep_len):
+        for buf in (self._iter_reward, self._iter_done, self._iter_timeouts, self._iter_term_sums, self._iter_causes, self._iter_bad, self._iter_ep_len):
             buf.zero_()
         return log
 
@@ -283,7 +294,14 @@ class TailwarpEnv(VecEnv):
         return self.curriculum.state_dict()
 
     def load_curriculum_state(self, state: dict) -> None:
-        self.curriculum.load_state_dict(state)
+        """Restore a checkpoint's curriculum. A checkpoint of another curriculum (an override, or a new
+        default, on resume: the manifest's `resumes` records it) is reported, and this one starts fresh."""
+        saved = state.get("name", self.curriculum.name)
+        if saved != self.curriculum.name:
+            print(f"[tailwarp] the checkpoint's curriculum was {saved!r}, this run uses "
+                  f"{self.curriculum.name!r}: it starts from its initial state", flush=True)
+        else:
+            self.curriculum.load_state_dict(state)
         self._apply_curriculum()
 
     def set_iteration(self, iteration: int) -> None:

@@ -11,7 +11,7 @@ import pytest
 from tailwarp.eval import metrics as M
 from tailwarp.eval.figures import write_figure
 from tailwarp.eval.records import AerialTrace, BalancePoint, EvalRecord, TurnTrace
-from tailwarp.eval.results import metrics_dict, write_csvs, write_metrics_json, write_results_md
+from tailwarp.eval.results import metrics_dict, results_markdown, write_csvs, write_metrics_json, write_results_md
 
 TURN = math.radians(135.0)
 
@@ -121,7 +121,7 @@ def test_balance_metrics(tmp_path):
     rec = _balance_record()
     m = json.loads(write_metrics_json(rec, tmp_path).read_text())
     assert set(m) == {"task", "robot", "checkpoint", "grid", "survival_rate", "survival_rate_in_training_region",
-                      "fell_before_impulse_rate"}
+                      "survival_by_magnitude", "fell_before_impulse_rate"}
     assert set(m["grid"][0]) == {"impulse_Ns", "survived"}
     before = [abs(p.impulse_Ns[1]) == 100.0 for p in rec.balance]  # the points the record fell before the push
     assert m["fell_before_impulse_rate"] == pytest.approx(np.mean(before)) and 0 < m["fell_before_impulse_rate"] < 1
@@ -131,6 +131,9 @@ def test_balance_metrics(tmp_path):
     inside = (np.linalg.norm(J, axis=1) >= 50) & (np.linalg.norm(J, axis=1) <= 100)
     assert m["survival_rate_in_training_region"] == pytest.approx(s[inside].mean())
     assert m["survival_rate_in_training_region"] < m["survival_rate"]  # the origin (survived) is outside
+    low = np.linalg.norm(J, axis=1) < 25
+    assert m["survival_by_magnitude"]["0-25"] == pytest.approx(s[low].mean())
+    assert "Survival by impulse magnitude" in results_markdown([rec])
 
 
 def test_nan_written_as_null(tmp_path):
@@ -173,7 +176,7 @@ SMALL = {"turn": {"speeds_mps": [3.0, 4.5], "command_time_s": 0.4, "after_s": 2.
 KEYS = {"turn": {"task", "robot", "checkpoint", "speeds"},
         "aerial": {"task", "robot", "checkpoint", "grid", "success_rate", "max_rotation_deg_0_5s"},
         "balance": {"task", "robot", "checkpoint", "grid", "survival_rate", "survival_rate_in_training_region",
-                    "fell_before_impulse_rate"}}
+                    "survival_by_magnitude", "fell_before_impulse_rate"}}
 FILES = {"turn": ["turn_3.0.csv", "turn_4.5.csv", "turn_trajectories.png"],
          "aerial": ["aerial_tilt.csv", "aerial_rotation.png"],
          "balance": ["balance_grid.csv", "balance_survival.png"]}

@@ -184,6 +184,12 @@ def test_survival_rates_and_training_region():
     assert M.survival_rate_in_training_region(J, s) == pytest.approx(2 / 4)
     assert M.survival_rate_in_training_region(J, s, (60.0, 70.0)) == pytest.approx(1.0)
     assert math.isnan(M.survival_rate_in_training_region(J, s, (200.0, 300.0)))
+    # |J| = 30, 50, 100, 70, 100, 40 → bands 25-50: {30, 40}; 50-75: {50, 70}; 75-100: {100, 100} (top edge)
+    assert M.survival_by_magnitude(J, s) == {"25-50": 1.0, "50-75": 1.0, "75-100": 0.0}
+    assert M.survival_by_magnitude(J, s, band_Ns=50.0) == {"0-50": 1.0, "50-100": pytest.approx(1 / 4 * 2)}
+    assert M.survival_by_magnitude(np.zeros((0, 3)), []) == {}
+    with pytest.raises(ValueError, match="survival flags"):
+        M.survival_by_magnitude(J, s[:2])
 
 
 def test_interp_refuses_extrapolation():

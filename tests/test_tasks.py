@@ -52,7 +52,51 @@ def test_paper_curriculum_chosen_by_task_and_stage():
     assert compose_cfg("task=turn", "stage=1").curriculum.name == "iteration_sigmoid"
     assert compose_cfg("task=turn", "stage=2").curriculum.name == "reward_step"
     assert compose_cfg("task=aerial").curriculum.name == "none"
-    assert compose_cfg("task=balance").curriculum.name == "none"
+    assert compose_cfg("task=balance").curriculum.name == "impulse_scale"  # ours; the paper: none
+    assert compose_cfg("task=balance", "curriculum=none").curriculum.name == "none"
+
+
+def test_impulse_scale_grows_with_survival_shrinks_without_and_stays_in_range():
+    c = curriculum("impulse_scale")
+    cfg = c.cfg
+    assert c.values() == {"impulse_scale": pytest.approx(cfg.start)}
+    c.on_iteration_end(0.0, survival=cfg.promote_at)  # at the threshold: promoted
+    c.on_iteration_end(0.0, survival=None)            # no episode ended: unchanged
+    assert c.scale == pytest.approx(cfg.start + cfg.step) and c.iteration == 2
+    c.on_iteration_end(0.0, survival=(cfg.promote_at + cfg.demote_below) / 2)  # between: unchanged
+    c.on_iteration_end(0.0, survival=0.0)                                      # demoted
+    assert c.scale == pytest.approx(cfg.start)
+    c.on_iteration_end(0.0, survival=0.0)
+    assert c.scale == pytest.approx(cfg.start)  # never below start
+    for _ in range(200):
+        c.on_iteration_end(0.0, survival=1.0)
+    assert c.scale == pytest.approx(cfg.max)    # never above max
+    d = curriculum("impulse_scale")
+    d.load_state_dict(c.state_dict())
+    assert d.state_dict() == c.state_dict()
+    with pytest.raises(ValueError, match="start <= max"):
+        build_curriculum(OmegaConf.merge(cfg, {"start": 2.0}))
+
+
+def test_impulse_scale_curriculum_scales_the_sampled_pushes_only():
+    env = make_small_env("task=balance", "robot=none")
+    try:
+        lo, hi = env.cfg.task.events.impulse.magnitude_Ns
+        env.curriculum.scale = 0.25
+        env._apply_curriculum()
+        env.reset_all()
+        mag = env.events.impulse_h.norm(dim=1)
+        assert ((mag >= 0.25 * lo - 1e-4) & (mag <= 0.25 * hi + 1e-4)).all(), mag
+        env.events.schedule_impulse(torch.tensor([[0.0, 80.0, 0.0]] * 4), torch.full((4,), 1))
+        assert env.events.impulse_h[:, 1].eq(80.0).all()  # evaluation pushes are not scaled
+        # resuming from a checkpoint of another curriculum: reported, and this one starts fresh
+        env.curriculum.scale = 0.5
+        env.load_curriculum_state({"name": "none", "iteration": 7})
+        assert env.curriculum.scale == pytest.approx(0.5) and env.events.magnitude_scale == pytest.approx(0.5)
+        env.load_curriculum_state({"name": "impulse_scale", "iteration": 7, "impulse_scale": 0.3})
+        assert env.events.magnitude_scale == pytest.approx(0.3)
+    finally:
+        env.close()
 
 
 def test_curriculum_drives_the_commands():

@@ -1,4 +1,5 @@
-# The paper's curriculum for balance stage 1 (chosen by conf/config.yaml as ${task}_stage${stage}).
+# Balance stage 1 (chosen by conf/config.yaml as ${task}_stage${stage}). The paper gives no curriculum
+# (`curriculum=none` is its literal setting); we grow the pushes with survival: see impulse_scale.yaml.
 defaults:
-  - none
+  - impulse_scale
   - _self_

@@ -2,7 +2,8 @@
 # The paper's setting: Balancing under impulses while walking (one stage).
 #   python -m tailwarp experiment=paper_balance robot=widowx        one robot
 #   python -m tailwarp -m experiment=paper_balance                  all three robots (the sweep below), one run folder each
-# Iterations, rewards and curriculum come from conf/task/balance.yaml and conf/curriculum/ (the paper's values).
+# Iterations and rewards come from conf/task/balance.yaml (the paper's values); the curriculum from
+# conf/curriculum/balance_stage1.yaml: impulse_scale, ours (the paper has none: add curriculum=none).
 defaults:
   - override /task: balance
   - override /stage: "1"

@@ -37,6 +37,7 @@ __all__ = [
     "survival_rate",
     "in_training_region",
     "survival_rate_in_training_region",
+    "survival_by_magnitude",
 ]
 
 
@@ -266,6 +267,23 @@ def in_training_region(impulses_Ns, region_Ns: tuple[float, float] = (50.0, 100.
     mag = np.linalg.norm(j, axis=-1)
     lo, hi = region_Ns
     return (mag >= lo - 1e-9) & (mag <= hi + 1e-9)
+
+
+def survival_by_magnitude(impulses_Ns, survived_flags, band_Ns: float = 25.0) -> dict[str, float]:
+    """Survival rate per band of impulse magnitude: ``{"0-25": r, "25-50": r, ...}`` (N·s; a band holds
+    ``lo <= |J| < hi``, the last one also its upper edge). Bands without grid points are left out."""
+    s = np.asarray(survived_flags, dtype=bool).reshape(-1)
+    mag = np.linalg.norm(np.asarray(impulses_Ns, dtype=float).reshape(-1, 3), axis=-1)
+    if mag.shape[0] != s.shape[0]:
+        raise ValueError(f"{mag.shape[0]} impulses but {s.shape[0]} survival flags")
+    if band_Ns <= 0:
+        raise ValueError(f"band_Ns must be positive, got {band_Ns}")
+    if not mag.size:
+        return {}
+    n_bands = max(1, int(np.ceil(mag.max() / band_Ns - 1e-9)))
+    band = np.minimum(np.floor(mag / band_Ns + 1e-9).astype(int), n_bands - 1)
+    return {f"{k * band_Ns:g}-{(k + 1) * band_Ns:g}": float(s[band == k].mean())
+            for k in range(n_bands) if (band == k).any()}
 
 
 def survival_rate_in_training_region(impulses_Ns, survived_flags,

@@ -102,6 +102,7 @@ def metrics_dict(rec: EvalRecord) -> dict:
                        for p in rec.balance]
         out["survival_rate"] = M.survival_rate(s)
         out["survival_rate_in_training_region"] = M.survival_rate_in_training_region(J, s, rec.training_region_Ns)
+        out["survival_by_magnitude"] = M.survival_by_magnitude(J, s)
         # a fall before the push is a walking failure, not a push the robot lost (both count as not survived)
         before = [p.fell_at_s is not None and p.fell_at_s < p.t_impulse_s for p in rec.balance]
         out["fell_before_impulse_rate"] = float(np.mean(before)) if before else math.nan
@@ -234,6 +235,13 @@ def results_markdown(records: list[EvalRecord]) -> str:
                          f"{_num(PAPER['balance']['survival_rate'].get(r.robot), pct=True)} | "
                          f"{_num(m['survival_rate_in_training_region'], pct=True)} | "
                          f"{_num(m['fell_before_impulse_rate'], pct=True)} |")
+        bands = list(md[0].get("survival_by_magnitude", {}))
+        if bands:
+            lines += ["", "Survival by impulse magnitude |J| (N·s):", "",
+                      "| checkpoint | " + " | ".join(bands) + " |", "|---|" + "---|" * len(bands)]
+            for r, m in zip(records, md):
+                by = m.get("survival_by_magnitude", {})
+                lines.append(f"| {r.label} | " + " | ".join(_num(by.get(b), pct=True) for b in bands) + " |")
     lines += ["", "Checkpoints:", ""]
     for r in records:
         o = r.outcome

@@ -6,6 +6,8 @@
 - `duration_s`: pulse length, rounded to whole control steps (≥ 1). The force is constant over the
   pulse and equals impulse / (steps · dt), so its integral is exactly the sampled impulse;
 - `interval_s: [lo, hi]`: time from the episode start (and from the end of one pulse) to the next.
+Sampled magnitudes are multiplied by `magnitude_scale` (1.0; the `impulse_scale` curriculum sets it).
+Scheduled evaluation pulses (`schedule_impulse`) are used as given.
 The force is written into `xfrc_applied` of the trunk (world frame, applied at the trunk's centre of
 mass, so it changes linear momentum only) before the physics substeps of each control step.
 """
@@ -30,6 +32,7 @@ class ImpulseEvent:
         self.directions = str(cfg.get("directions", "sphere"))
         self.trunk = int(env.robot.trunk_body_id)
         self.random_pulses = True
+        self.magnitude_scale = 1.0  # set by the impulse_scale curriculum
 
     def _uniform(self, lo_hi, n):
         return uniform(lo_hi, n, self.generator, self.env.device)
@@ -39,7 +42,7 @@ class ImpulseEvent:
         if self.directions == "horizontal":
             d[:, 2] = 0.0
         d = d / d.norm(dim=1, keepdim=True).clamp_min(1e-6)
-        return d * self._uniform(self.cfg.magnitude_Ns, n)[:, None]
+        return d * (self.magnitude_scale * self._uniform(self.cfg.magnitude_Ns, n))[:, None]
 
     def _interval_steps(self, n: int) -> torch.Tensor:
         if not self.random_pulses:
