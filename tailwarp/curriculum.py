@@ -2,7 +2,10 @@
 
 A curriculum is told once per PPO iteration the iteration index, that iteration's mean per-step
 total reward (averaged over all worlds and the `num_steps_per_env` steps of the rollout) and its
-survival (the fraction of the episodes that ended in the iteration by time-out, None if none ended),
+`stats` (each None when undefined in the iteration):
+- `episode_survival`: the fraction of the episodes that ended in the iteration by time-out;
+- `push_survival`: 1 − falls / pushes, falls = episodes ended by a failure, pushes = impulse pulses
+  started in the iteration (clipped to [0, 1]);
 and answers with values the task uses:
 - `vx_mps`: the forward-speed command (replaces the task's sampled range), or absent;
 - `turn_window_steps`: the window in control steps in which the turn command is issued, or absent;
@@ -36,7 +39,7 @@ class Curriculum:
     def values(self) -> dict[str, float]:
         return {}
 
-    def on_iteration_end(self, mean_reward: float, survival: float | None = None) -> None:
+    def on_iteration_end(self, mean_reward: float, stats: dict | None = None) -> None:
         self.iteration += 1
 
     def state_dict(self) -> dict:
@@ -69,10 +72,10 @@ class RewardStep(Curriculum):
         super().__init__(cfg)
         self.reward_step = 0
 
-    def on_iteration_end(self, mean_reward: float, survival: float | None = None) -> None:
+    def on_iteration_end(self, mean_reward: float, stats: dict | None = None) -> None:
         if mean_reward > float(self.cfg.threshold):
             self.reward_step += 1
-        super().on_iteration_end(mean_reward, survival)
+        super().on_iteration_end(mean_reward, stats)
 
     def values(self) -> dict[str, float]:
         v, w = self.cfg.vx, self.cfg.command_range
@@ -93,29 +96,35 @@ class ImpulseScale(Curriculum):
     """Survival-driven push strength (ours; the paper gives balance no curriculum).
 
     The impulses of `task.events.impulse` are multiplied by `scale`, which starts at `start`, grows by
-    `step` after every iteration whose survival is at least `promote_at`, shrinks by `step` after one
-    below `demote_below` (null: never), and stays within [`start`, `max`]. Iterations in which no
-    episode ended leave it unchanged.
+    `step` after every iteration whose survival (`stats[signal]`: `push_survival` or
+    `episode_survival`) is at least `promote_at`, shrinks by `step` after one below `demote_below`
+    (null: never), and stays within [`start`, `max`]. Iterations where the signal is undefined (no
+    push, or no episode ended) leave it unchanged.
     """
 
     name = "impulse_scale"
+    SIGNALS = ("push_survival", "episode_survival")
 
     def __init__(self, cfg):
         super().__init__(cfg)
         lo, hi = float(cfg.start), float(cfg.max)
         if not 0.0 < lo <= hi:
             raise ValueError(f"curriculum impulse_scale: need 0 < start <= max, got start={lo}, max={hi}")
+        self.signal = str(cfg.get("signal", "push_survival"))
+        if self.signal not in self.SIGNALS:
+            raise ValueError(f"curriculum impulse_scale: signal={self.signal!r}; choose one of {list(self.SIGNALS)}")
         self.scale = lo
 
-    def on_iteration_end(self, mean_reward: float, survival: float | None = None) -> None:
+    def on_iteration_end(self, mean_reward: float, stats: dict | None = None) -> None:
         c = self.cfg
+        survival = (stats or {}).get(self.signal)
         if survival is not None:
             if survival >= float(c.promote_at):
                 self.scale += float(c.step)
             elif c.get("demote_below") is not None and survival < float(c.demote_below):
                 self.scale -= float(c.step)
             self.scale = min(max(self.scale, float(c.start)), float(c.max))
-        super().on_iteration_end(mean_reward, survival)
+        super().on_iteration_end(mean_reward, stats)
 
     def values(self) -> dict[str, float]:
         return {"impulse_scale": self.scale}

@@ -262,18 +262,21 @@ class TailwarpEnv(VecEnv):
         self.sim.check_bad_count(worst)
         mean_reward = (self._iter_reward / (self._iter_steps * self.num_envs)).item()
         ended, timeouts = self._iter_done.item(), self._iter_timeouts.item()
-        survival = timeouts / ended if ended > 0 else None  # fraction of ended episodes that timed out
+        pushes = self.events.take_started_count() if self.events is not None else 0
+        stats = {"episode_survival": timeouts / ended if ended > 0 else None,
+                 "push_survival": min(1.0, max(0.0, 1.0 - (ended - timeouts) / pushes)) if pushes > 0 else None}
         episodes = self._iter_done.clamp_min(1.0)
         log = {f"Episode_Reward/{k}": self._iter_term_sums[i] / episodes for i, k in enumerate(self.rewards.names)}
         log.update({f"Episode_Termination/{k}": self._iter_causes[i] / episodes for i, k in enumerate(self.terminations.names)})
         log["Episode/length_s"] = self._iter_ep_len / episodes * self.dt
         log["Train/mean_step_reward"] = torch.tensor(mean_reward)
-        if survival is not None:
-            log["Episode/survival"] = torch.tensor(survival)
+        for key, value in stats.items():
+            if value is not None:
+                log[f"Episode/{key}"] = torch.tensor(value)
         bad = int(self._iter_bad.item())
         self.total_bad_worlds += bad
         log["Sim/bad_worlds"] = torch.tensor(float(bad))
-        self.curriculum.on_iteration_end(mean_reward, survival)
+        self.curriculum.on_iteration_end(mean_reward, stats)
         self._apply_curriculum()
         log.update({f"Curriculum/{k}": torch.tensor(float(v)) for k, v in self.curriculum.values().items()})
         self._iter_steps = 0

@@ -59,23 +59,55 @@ def test_paper_curriculum_chosen_by_task_and_stage():
 def test_impulse_scale_grows_with_survival_shrinks_without_and_stays_in_range():
     c = curriculum("impulse_scale")
     cfg = c.cfg
-    assert c.values() == {"impulse_scale": pytest.approx(cfg.start)}
-    c.on_iteration_end(0.0, survival=cfg.promote_at)  # at the threshold: promoted
-    c.on_iteration_end(0.0, survival=None)            # no episode ended: unchanged
-    assert c.scale == pytest.approx(cfg.start + cfg.step) and c.iteration == 2
-    c.on_iteration_end(0.0, survival=(cfg.promote_at + cfg.demote_below) / 2)  # between: unchanged
-    c.on_iteration_end(0.0, survival=0.0)                                      # demoted
+    assert c.signal == "push_survival" and c.values() == {"impulse_scale": pytest.approx(cfg.start)}
+    st = lambda v: {"push_survival": v, "episode_survival": 1.0 - (v or 0.0)}  # noqa: E731
+    c.on_iteration_end(0.0, st(cfg.promote_at))  # at the threshold: promoted
+    c.on_iteration_end(0.0, st(None))            # no push in the iteration: unchanged
+    c.on_iteration_end(0.0, None)
+    assert c.scale == pytest.approx(cfg.start + cfg.step) and c.iteration == 3
+    c.on_iteration_end(0.0, st((cfg.promote_at + cfg.demote_below) / 2))  # between: unchanged
+    c.on_iteration_end(0.0, st(0.0))                                      # demoted
     assert c.scale == pytest.approx(cfg.start)
-    c.on_iteration_end(0.0, survival=0.0)
+    c.on_iteration_end(0.0, st(0.0))
     assert c.scale == pytest.approx(cfg.start)  # never below start
     for _ in range(200):
-        c.on_iteration_end(0.0, survival=1.0)
+        c.on_iteration_end(0.0, st(1.0))
     assert c.scale == pytest.approx(cfg.max)    # never above max
     d = curriculum("impulse_scale")
     d.load_state_dict(c.state_dict())
     assert d.state_dict() == c.state_dict()
+    e = build_curriculum(OmegaConf.merge(cfg, {"signal": "episode_survival"}))
+    e.on_iteration_end(0.0, st(0.0))  # episode survival 1.0
+    assert e.scale == pytest.approx(cfg.start + cfg.step)
     with pytest.raises(ValueError, match="start <= max"):
         build_curriculum(OmegaConf.merge(cfg, {"start": 2.0}))
+    with pytest.raises(ValueError, match="signal='pushes'"):
+        build_curriculum(OmegaConf.merge(cfg, {"signal": "pushes"}))
+
+
+def test_iteration_stats_count_pushes_and_falls():
+    """One 5-step iteration in which every world is pushed once (first pulse after 2 steps, the next
+    only 2 steps after the 5-step pulse): push_survival = 1 − falls / 4."""
+    env = make_small_env("task=balance", "robot=none", "task.events.impulse.interval_s=[0.04,0.04]",
+                         "agent.num_steps_per_env=5")
+    seen = []
+    env.curriculum.on_iteration_end = lambda r, stats=None: seen.append(stats)
+    try:
+        env.reset_all()
+        env.events.take_started_count()
+        zero = torch.zeros(4, env.num_actions)
+        falls = 0
+        for k in range(5):
+            if k == 4:
+                assert int(env.events.started) == 4  # one pulse started in each world so far
+            _, _, dones, extras = env.step(zero)
+            falls += int((dones & ~extras["time_outs"]).sum())
+        assert len(seen) == 1 and set(seen[0]) == {"push_survival", "episode_survival"}
+        assert seen[0]["push_survival"] == pytest.approx(1.0 - falls / 4)
+        assert extras["log"]["Episode/push_survival"] == pytest.approx(1.0 - falls / 4)
+        assert env.events.take_started_count() == 0  # the iteration's read emptied the counter
+    finally:
+        env.close()
 
 
 def test_impulse_scale_curriculum_scales_the_sampled_pushes_only():

@@ -33,6 +33,7 @@ class ImpulseEvent:
         self.trunk = int(env.robot.trunk_body_id)
         self.random_pulses = True
         self.magnitude_scale = 1.0  # set by the impulse_scale curriculum
+        self.started = torch.zeros((), dtype=torch.long, device=dev)  # pulses started since the last take
 
     def _uniform(self, lo_hi, n):
         return uniform(lo_hi, n, self.generator, self.env.device)
@@ -60,9 +61,16 @@ class ImpulseEvent:
         self.next_step.copy_(torch.as_tensor(at_step, device=self.env.device).long())
         self.random_pulses = False  # only the scheduled pulse from now on
 
+    def take_started_count(self) -> int:
+        """Pulses started since the last call (one host read: once per PPO iteration)."""
+        n = int(self.started.item())
+        self.started.zero_()
+        return n
+
     def apply(self, episode_step: torch.Tensor) -> None:
         """Before physics: set the trunk force of worlds inside a pulse, zero elsewhere; schedule the next."""
         start = episode_step == self.next_step
+        self.started += start.sum()
         # the pulse's force, in the world frame, fixed at its start from the heading at that moment
         yaw = self.env.state.base_yaw
         c, s = torch.cos(yaw), torch.sin(yaw)
