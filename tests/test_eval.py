@@ -282,3 +282,24 @@ def test_mode_eval_turn_repeats_runs_one_world_per_episode(tmp_path, compose_cfg
     m = json.loads((out / "metrics.json").read_text())
     assert set(m["speeds"]) == set(m["repeats"]) == {"3.0", "4.5"}
     assert all(r["episodes"] == 3 and r["fell"] + r["completed"] == 3 for r in m["repeats"].values())
+
+
+def test_eval_actions_sample_is_seeded_and_differs_from_the_mean(tmp_path, compose_cfg):
+    """eval.actions=sample draws from the policy's Gaussian: the same seed repeats, the mean differs."""
+    from tailwarp.eval import run_eval
+    from tailwarp.eval.protocols import EvalSettings
+
+    cfg = compose_cfg("task=aerial", "robot=none", "device=cpu", "mode=eval")
+    cfg.checkpoint = str(fresh_checkpoint(cfg, tmp_path / "run" / "model_0.pt"))
+
+    def rotation(actions, name):
+        cfg.out = str(tmp_path / name)
+        out = run_eval(cfg, {"actions": actions})
+        m = json.loads((out / "metrics.json").read_text())
+        assert f'"actions": "{actions}"' in (out / "results.md").read_text()
+        return [g["max_rotation_deg_0_5s"] for g in m["grid"]]
+
+    a, b, mean = rotation("sample", "a"), rotation("sample", "b"), rotation("mean", "m")
+    assert a == b and a != mean
+    with pytest.raises(ValueError, match="eval.actions='noisy'"):
+        EvalSettings.from_mapping({"actions": "noisy"})

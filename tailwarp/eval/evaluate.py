@@ -160,7 +160,7 @@ def evaluate_checkpoint(cfg, path: Path, settings: EvalSettings, device: str, la
         actor, _ = build_actor(ckpt, ecfg, obs=env.get_observations().to("cpu"))
         actor = actor.to(env.device)
         attr, fn = PROTOCOLS[task]
-        items, info = fn(env, policy_fn(actor), getattr(settings, attr))
+        items, info = fn(env, policy_fn(actor, stochastic=settings.actions == "sample"), getattr(settings, attr))
     finally:
         env.close()
     robot = robot_label(ecfg)
@@ -169,7 +169,8 @@ def evaluate_checkpoint(cfg, path: Path, settings: EvalSettings, device: str, la
     setattr(rec, task, items)
     if task == "balance":
         rec.training_region_Ns = tuple(float(v) for v in cfg_get(ecfg, "task.events.impulse.magnitude_Ns", (50.0, 100.0)))
-    rec.protocol = {"task": task, **settings.for_task(task), "control_dt_s": float(cfg_get(ecfg, "sim.control_dt", 0.0)),
+    rec.protocol = {"task": task, **settings.for_task(task), "actions": settings.actions,
+                    "control_dt_s": float(cfg_get(ecfg, "sim.control_dt", 0.0)),
                     "seed": seed, "device": device, "terminations_disabled": disabled}
     rec.outcome = info
     if info.get("diverged_worlds"):

@@ -264,7 +264,7 @@ def run_play(cfg, seconds: float | None = None, settings=None, width: int = 640,
         steps, what = _setup_scenario(env, task, settings)
         if seconds is not None:
             steps = min(steps, max(1, int(round(seconds / env.dt))))
-        qpos, failed_at = rollout_qpos(env, policy_fn(actor), steps)
+        qpos, failed_at = rollout_qpos(env, policy_fn(actor, stochastic=settings.actions == "sample"), steps)
         mjm, trunk, dt = env.robot.mjm, int(env.robot.trunk_body_id), float(env.dt)
     finally:
         env.close()

@@ -208,11 +208,12 @@ def build_actor(ckpt: dict, cfg=None, obs: TensorDict | None = None):
     return actor, actor_groups
 
 
-def policy_fn(actor):
-    """``obs TensorDict -> actions`` without gradients (deterministic)."""
+def policy_fn(actor, stochastic: bool = False):
+    """``obs TensorDict -> actions`` without gradients: the mean action, or with ``stochastic`` a sample
+    of the actor's distribution (torch's global generator: seed it for reproducible samples)."""
 
     @torch.no_grad()
     def act(obs: TensorDict) -> torch.Tensor:
-        return actor(obs)
+        return actor(obs, stochastic_output=stochastic)
 
     return act

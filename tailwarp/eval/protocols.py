@@ -75,6 +75,11 @@ class EvalSettings:
     turn: TurnSettings = field(default_factory=TurnSettings)
     aerial: AerialSettings = field(default_factory=AerialSettings)
     balance: BalanceSettings = field(default_factory=BalanceSettings)
+    # `eval.actions`: "mean" (the deterministic policy, the default and what results report) or "sample"
+    # (actions drawn from the policy's Gaussian with its trained std, seeded by `seed`): a diagnostic for
+    # policies that only work with their exploration noise (docs/evaluation.md).
+    actions: str = "mean"
+    ACTIONS = ("mean", "sample")
 
     @classmethod
     def from_mapping(cls, m: dict | None) -> "EvalSettings":
@@ -83,7 +88,11 @@ class EvalSettings:
         s = cls()
         owner = {f.name: task for task in ("turn", "aerial", "balance") for f in fields(getattr(s, task))}
         for key, value in (m or {}).items():
-            if key in ("turn", "aerial", "balance"):
+            if key == "actions":
+                if str(value) not in cls.ACTIONS:
+                    raise ValueError(f"eval.actions={value!r}: choose one of {list(cls.ACTIONS)}")
+                s.actions = str(value)
+            elif key in ("turn", "aerial", "balance"):
                 for sub, v in (value or {}).items():
                     s._set(key, sub, v)
             elif key in owner:
