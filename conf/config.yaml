@@ -23,7 +23,9 @@ time_budget_s: null    # wall-clock seconds of training after which a run stops 
                        # and is marked "paused" (resume=PATH continues it); null = no limit. For job time limits (Slurm, GPU leases)
 env_compile: false     # true: torch.compile the env's torch side (state update, observations, rewards, terminations) into
                        # fused kernels; ~30 s of compiling at start. Same numbers (tests/test_env.py); on the CPU it cut
-                       # those parts 1.4-3.9x at 1024 worlds; not yet measured on a GPU (mode=bench env_compile=true)
+                       # those parts 1.4-3.9x at 1024 worlds. H200, WidowX turn (docs/bench/h200-compile-*.json): env
+                       # steps/s +9 % at 4096 worlds (413 -> 449 k), +8 % at 16384; training +4 %. Off by default until a
+                       # long GPU training has run with it (only 3-iteration bench trainings so far)
 seed: 0                # seeds torch, numpy, random and the env (+ rank under torchrun)
 run_root: runs         # run folders go to <run_root>/<task>/<robot>/stage<k>/<timestamp>-seed<s>/ (relative: to where you started)
 init_from: null        # null = the stage's default (stage 1: fresh; stage 2: newest finished stage-1 run of the
