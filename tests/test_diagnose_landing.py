@@ -1,0 +1,35 @@
+"""scripts/diagnose_landing.py: what touches the floor first in the shipped aerial policies' drops."""
+
+from __future__ import annotations
+
+import importlib.util
+import json
+from pathlib import Path
+
+import pytest
+
+from tailwarp.eval.protocols import AerialSettings
+
+REPO = Path(__file__).resolve().parents[1]
+_spec = importlib.util.spec_from_file_location("diagnose_landing", REPO / "scripts" / "diagnose_landing.py")
+dl = importlib.util.module_from_spec(_spec)
+_spec.loader.exec_module(dl)
+
+ZOO = REPO / "runs" / "zoo" / "aerial-viperx"
+
+
+@pytest.mark.skipif(not (ZOO / "policy.pt").is_file(), reason="no shipped aerial-viperx policy")
+def test_landing_diagnosis_agrees_with_the_evaluation_and_the_what_if_holds_the_arm():
+    settings = AerialSettings(heights_m=(1.5,), angles_deg=(90.0, 120.0))
+    rows = dl.run(ZOO, None, settings)
+    evaluated = json.loads((ZOO / "eval" / "metrics.json").read_text())["grid"]
+    by_cell = {(g["height_m"], g["angle_deg"]): g["success"] for g in evaluated}
+    assert [(r["height_m"], r["angle_deg"]) for r in rows] == [(1.5, 90.0), (1.5, 120.0)]
+    for r in rows:
+        assert r["landing"] == by_cell[(r["height_m"], r["angle_deg"])]  # the evaluation's verdict
+        assert r["feet_at_s"] is not None and 0.3 < r["feet_at_s"] < 0.8  # a 1.5 m drop lasts ~0.5 s
+        assert r["nonfoot_at_s"] is not None and r["nonfoot_bodies"]
+        assert r["landing"] <= r["landing_arm_may_touch"]  # allowing arm contacts can only help
+    held = dl.run(ZOO, 0.25, settings)
+    # holding the arm where the policy swung it keeps more of the rotation at touch-down
+    assert all(h["tilt_at_feet_deg"] < r["tilt_at_feet_deg"] for h, r in zip(held, rows))
