@@ -2,7 +2,8 @@
 
 On a terminal it is a live rich progress bar; otherwise (CI, a log file, a subprocess) one plain line
 every few iterations and at the end. Each line shows iteration / total, env steps per second, mean
-episode reward, mean episode length and the ETA. rsl_rl keeps writing TensorBoard as usual.
+episode reward, mean episode length, the ETA and, when given, the curriculum's current values
+(`vx_mps 3.36`, `impulse_scale 0.24`, ...). rsl_rl keeps writing TensorBoard as usual.
 """
 
 from __future__ import annotations
@@ -10,7 +11,8 @@ from __future__ import annotations
 import datetime
 import sys
 import time
-from dataclasses import dataclass
+from collections.abc import Callable
+from dataclasses import dataclass, field
 
 
 @dataclass
@@ -21,6 +23,7 @@ class IterationStats:
     mean_reward: float | None
     mean_episode_length: float | None
     eta_s: float
+    extra: dict[str, float] = field(default_factory=dict)  # e.g. the curriculum's values
 
 
 def _fmt_eta(seconds: float) -> str:
@@ -31,17 +34,20 @@ def format_line(label: str, s: IterationStats) -> str:
     rew = "   n/a" if s.mean_reward is None else f"{s.mean_reward:8.3f}"
     length = "  n/a" if s.mean_episode_length is None else f"{s.mean_episode_length:7.1f}"
     width = len(str(s.total))
+    extra = "".join(f"  {k} {v:.3g}" for k, v in s.extra.items())
     return (
         f"{label} it {s.iteration:>{width}}/{s.total}  {s.steps_per_s:>10,.0f} steps/s  "
-        f"reward {rew}  ep len {length}  ETA {_fmt_eta(s.eta_s)}"
+        f"reward {rew}  ep len {length}  ETA {_fmt_eta(s.eta_s)}{extra}"
     )
 
 
 class TrainingProgress:
     """Progress of one training run from iteration ``start`` to ``total``."""
 
-    def __init__(self, label: str, start: int, total: int, *, enabled: bool = True, stream=None) -> None:
+    def __init__(self, label: str, start: int, total: int, *, enabled: bool = True, stream=None,
+                 extra: Callable[[], dict[str, float]] | None = None) -> None:
         self.label = label
+        self.extra = extra  # called once per shown line: values to append (the curriculum's)
         self.start = start
         self.total = total
         self.enabled = enabled
@@ -70,7 +76,8 @@ class TrainingProgress:
         done = iteration - self.start
         elapsed = time.monotonic() - self._t0
         eta = elapsed / max(done, 1) * (self.total - iteration)
-        s = IterationStats(iteration, self.total, steps_per_s, mean_reward, mean_episode_length, eta)
+        s = IterationStats(iteration, self.total, steps_per_s, mean_reward, mean_episode_length, eta,
+                           dict(self.extra()) if self.extra is not None else {})
         self._last = s
         if not self.enabled:
             return s

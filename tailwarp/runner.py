@@ -340,7 +340,12 @@ def train(cfg: DictConfig, env_factory: Callable[[DictConfig], Any] | None = Non
             _print_header(label, run_dir, runner, start, total, start_path, resuming, device, cfg)
         if not resuming:
             runner.save_checkpoint(0)  # model_0.pt: the starting policy (stage 2: stage 1's final one)
-        progress = TrainingProgress(label, start, total, enabled=main)
+        def curriculum_values() -> dict[str, float]:  # numbers only: not its name or iteration count
+            state = env.curriculum_state() or {}
+            return {k: float(v) for k, v in state.items()
+                    if k not in ("name", "iteration") and isinstance(v, (int, float)) and not isinstance(v, bool)}
+
+        progress = TrainingProgress(label, start, total, enabled=main, extra=curriculum_values)
         t0 = time.monotonic()
         runner.time_budget_s = None if cfg.get("time_budget_s") is None else float(cfg.time_budget_s)
         runner._budget_t0 = t0

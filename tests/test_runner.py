@@ -81,6 +81,11 @@ def test_progress_is_one_line_per_iteration_not_a_wall_of_text(tmp_path, capsys)
     lines = [ln for ln in out.splitlines() if " it " in ln]
     assert len(lines) == 3, out
     assert re.search(r"it 3/3\s+[\d,]+ steps/s\s+reward\s+\S+\s+ep len\s+\S+\s+ETA \d+:\d\d:\d\d", lines[-1]), lines[-1]
+    # the curriculum's numbers follow (the dummy env's state: iteration, vx, env_steps): not its iteration
+    env = dummy_env.INSTANCES[-1]
+    m = re.search(r"ETA \d+:\d\d:\d\d  vx (\S+)  env_steps (\S+)$", lines[-1])
+    assert m and float(m.group(1)) == pytest.approx(env._vx(), rel=1e-2), lines[-1]
+    assert float(m.group(2)) == pytest.approx(env.step_count, rel=1e-2)
     for noise in ("Learning iteration", "Actor Model", "Resolved observation sets", "Storing git diff", "####"):
         assert noise not in out
 
