@@ -13,8 +13,7 @@ and answers with values the task uses:
 
 `conf/curriculum/` options: `none`, `iteration_sigmoid` (paper eq. 2, stage 1), `reward_step`
 (paper eqs. 3–4, stage 2), `impulse_scale` (ours, for balance: not in the paper). Its `state_dict()`
-holds plain Python numbers, saved in every checkpoint
-and in `manifest.json`, and restored on resume.
+holds plain Python numbers, saved in every checkpoint and in `manifest.json`, and restored on resume.
 """
 
 from __future__ import annotations
