@@ -38,12 +38,45 @@ class TailwarpLogger(Logger):
     progress: TrainingProgress | None = None
     on_iteration: Callable[[int], None] | None = None
 
+    def __init__(self, *args: Any, **kwargs: Any) -> None:
+        super().__init__(*args, **kwargs)
+        self._finished: list[tuple[torch.Tensor, torch.Tensor, torch.Tensor]] = []  # (done, return, length) per step
+
+    def process_env_step(self, rewards: torch.Tensor, dones: torch.Tensor, extras: dict,
+                         intrinsic_rewards: torch.Tensor | None = None) -> None:
+        """rsl_rl's per-step bookkeeping without its per-step host sync (``nonzero()`` and ``.cpu()``):
+        the finished episodes' returns and lengths stay on the device and reach ``rewbuffer`` and
+        ``lenbuffer`` once per iteration (:meth:`log`), in rsl_rl's order. With intrinsic rewards
+        (RND) rsl_rl's own path runs."""
+        if self.writer is None or intrinsic_rewards is not None:
+            return super().process_env_step(rewards, dones, extras, intrinsic_rewards)
+        if "episode" in extras:
+            self.ep_extras.append(extras["episode"])
+        elif "log" in extras:
+            self.ep_extras.append(extras["log"])
+        self.cur_reward_sum += rewards
+        self.cur_episode_length += 1
+        done = dones > 0
+        self._finished.append((done, self.cur_reward_sum.clone(), self.cur_episode_length.clone()))
+        self.cur_reward_sum.masked_fill_(done, 0.0)
+        self.cur_episode_length.masked_fill_(done, 0.0)
+
+    def flush_finished_episodes(self) -> None:
+        """Move the episodes finished since the last call into ``rewbuffer``/``lenbuffer`` (one host read)."""
+        if not self._finished:
+            return
+        done = torch.stack([d for d, _, _ in self._finished])  # [steps, N], step-major like rsl_rl's loop
+        self.rewbuffer.extend(torch.stack([r for _, r, _ in self._finished])[done].cpu().tolist())
+        self.lenbuffer.extend(torch.stack([n for _, _, n in self._finished])[done].cpu().tolist())
+        self._finished.clear()
+
     def init_logging_writer(self) -> None:
         with contextlib.redirect_stdout(io.StringIO()):
             super().init_logging_writer()
 
     def log(self, it: int, start_it: int, total_it: int, collect_time: float, learn_time: float,
             *args: Any, **kwargs: Any) -> None:
+        self.flush_finished_episodes()
         if self.writer is not None:
             with contextlib.redirect_stdout(io.StringIO()):
                 super().log(it, start_it, total_it, collect_time, learn_time, *args, **kwargs)

@@ -326,3 +326,31 @@ def test_time_budget_pauses_cleanly_and_resume_finishes(tmp_path):
     m = _manifest(run)
     assert (m["status"], m["finished"], m["iterations_done"]) == ("finished", True, 4)
     assert _names(run)[-1] == "model_4.pt"
+
+
+def test_logger_without_per_step_sync_keeps_rsl_rls_episode_buffers():
+    """TailwarpLogger defers rsl_rl's per-step nonzero()/cpu() to once per iteration: the same returns
+    and lengths reach rewbuffer/lenbuffer, in the same order, and the running sums match."""
+    from rsl_rl.utils.logger import Logger
+
+    from tailwarp.ppo_runner import TailwarpLogger
+
+    kw = dict(log_dir=None, cfg={"algorithm": {}}, env_cfg={}, num_envs=5, is_distributed=False,
+              gpu_world_size=1, gpu_global_rank=0, device="cpu")
+    ours, theirs = TailwarpLogger(**kw), Logger(**kw)
+    ours.writer = theirs.writer = object()  # logging on (process_env_step is a no-op without a writer)
+    g = torch.Generator().manual_seed(0)
+    for step in range(40):
+        rewards = torch.randn(5, generator=g)
+        dones = torch.rand(5, generator=g) < 0.2
+        extras = {"log": {"x": step}} if step % 8 == 7 else {}
+        ours.process_env_step(rewards, dones, extras)
+        theirs.process_env_step(rewards, dones, extras)
+        if step % 8 == 7:  # an iteration's end: log() flushes
+            ours.flush_finished_episodes()
+            assert list(ours.rewbuffer) == pytest.approx(list(theirs.rewbuffer))
+            assert list(ours.lenbuffer) == list(theirs.lenbuffer)
+    assert len(theirs.rewbuffer) > 10
+    assert torch.allclose(ours.cur_reward_sum, theirs.cur_reward_sum)
+    assert torch.equal(ours.cur_episode_length, theirs.cur_episode_length)
+    assert ours.ep_extras == theirs.ep_extras
