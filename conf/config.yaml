@@ -37,6 +37,9 @@ out: null              # where export, export_policy and eval write (mode-specif
 bench:                 # mode=bench (tailwarp/bench.py)
   steps: 200           # timed env steps and physics graph launches
   train_iterations: 5  # timed PPO iterations (collection + update); 0 skips the training figure
+  train_logger: none   # none: rsl_rl without a log folder (no logger work); tailwarp: tailwarp's runner and logger
+                       # as in training (TensorBoard into a temporary folder); rsl_rl: rsl_rl's own logger (a host
+                       # sync per env step), to measure what tailwarp's saves
 eval: {}               # mode=eval / play settings (tailwarp.eval, docs/evaluation.md), e.g. +eval.grid_step_Ns=25
 
 hydra:

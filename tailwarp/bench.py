@@ -12,8 +12,11 @@ Printed (and written as JSON to `out` when given):
 
 from __future__ import annotations
 
+import contextlib
 import copy
+import io
 import json
+import tempfile
 import time
 from pathlib import Path
 
@@ -88,6 +91,30 @@ def _record_iteration_times(runner) -> dict[str, list[float]]:
     return times
 
 
+TRAIN_LOGGERS = ("none", "tailwarp", "rsl_rl")
+
+
+def _bench_runner(env, cfg: DictConfig, logger: str, log_dir: str, device: str):
+    """The runner timed for the training figure (`bench.train_logger`): rsl_rl's without a log folder
+    (`none`), or with one, with rsl_rl's logger (`rsl_rl`) or tailwarp's (`tailwarp`, as in training)."""
+    train_cfg = copy.deepcopy(OmegaConf.to_container(cfg.agent, resolve=True))
+    if logger == "tailwarp":
+        from tailwarp.ppo_runner import TailwarpRunner
+
+        return TailwarpRunner(env, train_cfg, log_dir=log_dir, device=device)
+    from rsl_rl.runners import OnPolicyRunner
+
+    with contextlib.redirect_stdout(io.StringIO()):
+        return OnPolicyRunner(env, train_cfg, log_dir=log_dir if logger == "rsl_rl" else None, device=device)
+
+
+def _close_writer(runner) -> None:
+    """Each rsl_rl `learn()` opens a TensorBoard writer and leaves it open: close it."""
+    writer = runner.logger.writer
+    if writer is not None and hasattr(writer, "close"):
+        writer.close()
+
+
 def run_bench(cfg: DictConfig) -> dict:
     steps = int(cfg.bench.steps)
     train_iterations = int(cfg.bench.train_iterations)
@@ -116,26 +143,29 @@ def run_bench(cfg: DictConfig) -> dict:
     env_rate = n / env_s
 
     train_rate, train_split = None, None
+    logger = str(cfg.bench.get("train_logger", "none"))
+    if logger not in TRAIN_LOGGERS:
+        raise ValueError(f"bench.train_logger={logger!r}: choose one of {list(TRAIN_LOGGERS)}")
     if train_iterations > 0:
-        from rsl_rl.runners import OnPolicyRunner
-
-        train_cfg = copy.deepcopy(OmegaConf.to_container(cfg.agent, resolve=True))
-        runner = OnPolicyRunner(env, train_cfg, log_dir=None, device=str(dev))
-        runner.learn(1)  # warm-up (allocations, first update)
-        split = _record_iteration_times(runner)
-        _sync(dev)
-        t0 = time.perf_counter()
-        runner.learn(train_iterations)
-        _sync(dev)
-        train_rate = train_iterations * env.num_steps_per_env * n / (time.perf_counter() - t0)
-        train_split = {k: sum(v) / len(v) for k, v in split.items()} if split["collect_s"] else None
+        with tempfile.TemporaryDirectory(prefix="tailwarp-bench-") as log_dir:
+            runner = _bench_runner(env, cfg, logger, log_dir, str(dev))
+            runner.learn(1)  # warm-up (allocations, first update)
+            _close_writer(runner)
+            split = _record_iteration_times(runner)
+            _sync(dev)
+            t0 = time.perf_counter()
+            runner.learn(train_iterations)
+            _sync(dev)
+            train_rate = train_iterations * env.num_steps_per_env * n / (time.perf_counter() - t0)
+            _close_writer(runner)  # before the folder goes: TensorBoard's writer flushes from a thread
+            train_split = {k: sum(v) / len(v) for k, v in split.items()} if split["collect_s"] else None
 
     result = {
         "device": name, "robot": str(cfg.robot.name), "task": str(cfg.task.name), "num_envs": n,
         "decimation": env.decimation, "timestep": float(cfg.sim.timestep),
         "physics_steps_per_s": physics, "env_steps_per_s": env_rate,
         "env_over_physics": env_rate / (physics / env.decimation),
-        "train_steps_per_s": train_rate, "train_iteration_s": train_split, "step_breakdown_ms": breakdown,
+        "train_steps_per_s": train_rate, "train_logger": logger, "train_iteration_s": train_split, "step_breakdown_ms": breakdown,
         "env_step_ms": 1e3 * env_s, "gpu_memory_gb": _gpu_memory(dev, in_use_before),
     }
     print(json.dumps(result, indent=2), flush=True)

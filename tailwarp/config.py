@@ -112,6 +112,7 @@ class BenchConfig:
 
     steps: int = 200  # timed env steps (and physics graph launches)
     train_iterations: int = 5  # timed PPO iterations (collection + update); 0 skips the training figure
+    train_logger: str = "none"  # none | tailwarp | rsl_rl: which logger runs during the timed iterations
 
 
 @dataclass
