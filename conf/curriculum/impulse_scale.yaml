@@ -13,8 +13,9 @@ step: 0.02
 # push_survival: 1 − falls / pushes started in the iteration (Episode/push_survival). episode_survival:
 # the fraction of ended episodes that timed out (Episode/episode_survival); session 3 trained with it
 # and it swung 0 ↔ 0.9 from one iteration to the next, because the worlds' 10 s episodes run in step
-# after a (re)start: for the first 10 s only falls can end an episode, so every resume demoted the
-# scale to `start` (it oscillated 0.1–0.46 over 250–300 iterations). Falls per push has no such phase.
+# after a (re)start and stay bunched: while only falls end episodes the scale sinks, when a wave of
+# time-outs ends them it rises. It oscillated 0.1–0.5 with a period of ~50 iterations over 250–300
+# iterations (docs/figures/training-balance.png). Falls per push has no such phase.
 signal: push_survival
 promote_at: 0.8       # push_survival; for episode_survival session 3 used 0.5 (2–4 pushes per episode)
 demote_below: 0.5     # push_survival; episode_survival: 0.25. null: never shrink

@@ -1,0 +1,100 @@
+"""Training curves of one or more run folders, from their TensorBoard events, on one figure.
+
+    python scripts/plot_training.py RUN_DIR [RUN_DIR ...] [--out curves.png] [--tags TAG,TAG,...]
+
+Every event file of a run is read (a resumed run writes one per round) and merged by iteration, the
+later file winning. One panel per tag (default: mean step reward, policy std, mean episode length,
+survival, and every `Curriculum/*` value found), one line per run, labelled `<task>/<robot>/stage<k>`
+from the run's manifest. Rounds are marked with thin vertical lines where a run was resumed.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+from pathlib import Path
+
+DEFAULT_TAGS = ["Train/mean_step_reward", "Policy/mean_std", "Episode/length_s", "Episode/episode_survival"]
+
+
+def read_scalars(run_dir: Path) -> dict[str, dict[int, float]]:
+    """``{tag: {iteration: value}}`` over all event files of ``run_dir`` (sorted by name: time order)."""
+    from tensorboard.backend.event_processing.event_accumulator import EventAccumulator
+
+    files = sorted(Path(run_dir).glob("events.out.tfevents.*"))
+    if not files:
+        raise FileNotFoundError(f"{run_dir}: no TensorBoard event files (events.out.tfevents.*)")
+    out: dict[str, dict[int, float]] = {}
+    for f in files:
+        acc = EventAccumulator(str(f), size_guidance={"scalars": 0})
+        acc.Reload()
+        for tag in acc.Tags()["scalars"]:
+            series = out.setdefault(tag, {})
+            for e in acc.Scalars(tag):
+                series[int(e.step)] = float(e.value)
+    return out
+
+
+def run_label(run_dir: Path) -> str:
+    m = Path(run_dir) / "manifest.json"
+    if m.is_file():
+        d = json.loads(m.read_text())
+        return f"{d.get('task')}/{d.get('robot')}/stage{d.get('stage')}"
+    return Path(run_dir).name
+
+
+def resume_points(run_dir: Path) -> list[int]:
+    m = Path(run_dir) / "manifest.json"
+    return [int(r["at_iteration"]) for r in json.loads(m.read_text()).get("resumes", [])] if m.is_file() else []
+
+
+def plot(runs: list[Path], out: Path, tags: list[str] | None = None) -> list[str]:
+    """Write the figure; return the tags drawn."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    data = {r: read_scalars(r) for r in runs}
+    if tags is None:
+        found = set().union(*(d.keys() for d in data.values()))
+        tags = [t for t in DEFAULT_TAGS if t in found] + sorted(t for t in found if t.startswith("Curriculum/"))
+    if not tags:
+        raise ValueError("none of the requested tags is in these runs")
+    cols = min(3, len(tags))
+    rows = (len(tags) + cols - 1) // cols
+    fig, axes = plt.subplots(rows, cols, figsize=(5.2 * cols, 3.4 * rows), squeeze=False)
+    for ax, tag in zip(axes.flat, tags):
+        for r, d in data.items():
+            series = d.get(tag)
+            if not series:
+                continue
+            it = sorted(series)
+            (line,) = ax.plot(it, [series[i] for i in it], lw=1.2, label=run_label(r))
+            for p in resume_points(r):
+                ax.axvline(p, color=line.get_color(), lw=0.5, alpha=0.3)
+        ax.set_title(tag, fontsize=10)
+        ax.set_xlabel("PPO iteration")
+        ax.grid(alpha=0.3)
+    for ax in list(axes.flat)[len(tags):]:
+        ax.axis("off")
+    axes.flat[0].legend(fontsize=7)
+    fig.tight_layout()
+    out.parent.mkdir(parents=True, exist_ok=True)
+    fig.savefig(out, dpi=110)
+    plt.close(fig)
+    return tags
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("runs", nargs="+", type=Path)
+    ap.add_argument("--out", type=Path, default=Path("training_curves.png"))
+    ap.add_argument("--tags", default=None, help="comma-separated TensorBoard tags (default: see above)")
+    args = ap.parse_args()
+    tags = plot(args.runs, args.out, args.tags.split(",") if args.tags else None)
+    print(f"wrote {args.out} ({len(args.runs)} runs; {', '.join(tags)})")
+
+
+if __name__ == "__main__":
+    main()

@@ -1,0 +1,47 @@
+"""scripts/plot_training.py: training curves from a run's TensorBoard events (all rounds merged)."""
+
+from __future__ import annotations
+
+import importlib.util
+import json
+from pathlib import Path
+
+import pytest
+
+REPO = Path(__file__).resolve().parents[1]
+_spec = importlib.util.spec_from_file_location("plot_training", REPO / "scripts" / "plot_training.py")
+pt = importlib.util.module_from_spec(_spec)
+_spec.loader.exec_module(pt)
+
+
+def _run(tmp_path: Path, name: str, rounds: list[range]) -> Path:
+    """A run folder with one event file per round (as a resumed run has) and its manifest."""
+    from torch.utils.tensorboard import SummaryWriter
+
+    run = tmp_path / name
+    for k, its in enumerate(rounds):
+        w = SummaryWriter(log_dir=str(run), filename_suffix=f".{k}")
+        for it in its:
+            w.add_scalar("Train/mean_step_reward", 0.1 * it, it)
+            w.add_scalar("Curriculum/vx_mps", 1.0 + it / 100, it)
+        w.close()
+    resumes = [{"at_iteration": r.start} for r in rounds[1:]]
+    (run / "manifest.json").write_text(json.dumps({"task": "turn", "robot": name, "stage": 2, "resumes": resumes}))
+    return run
+
+
+def test_rounds_are_merged_and_the_figure_is_written(tmp_path):
+    a = _run(tmp_path, "none", [range(0, 5), range(5, 9)])
+    b = _run(tmp_path, "widowx", [range(0, 3)])
+    scalars = pt.read_scalars(a)
+    assert sorted(scalars["Train/mean_step_reward"]) == list(range(9))  # both files, in order
+    assert scalars["Curriculum/vx_mps"][8] == pytest.approx(1.08)
+    assert pt.run_label(a) == "turn/none/stage2" and pt.resume_points(a) == [5]
+    out = tmp_path / "fig" / "curves.png"
+    tags = pt.plot([a, b], out)
+    assert tags == ["Train/mean_step_reward", "Curriculum/vx_mps"]  # defaults found, then the curriculum
+    assert out.is_file() and out.stat().st_size > 10_000
+    with pytest.raises(ValueError, match="none of the requested tags"):
+        pt.plot([a], out, tags=[])
+    with pytest.raises(FileNotFoundError, match="no TensorBoard event files"):
+        pt.read_scalars(tmp_path)
