@@ -58,8 +58,9 @@ def test_turn_metrics_json_keys_and_values(tmp_path):
     m = json.loads(p.read_text())
     assert set(m) == {"task", "robot", "checkpoint", "speeds"}
     assert set(m["speeds"]) == {"3.0", "3.5", "4.0", "4.5"}
-    for v in m["speeds"].values():
-        assert set(v) == {"pushout_max_m", "t90_s", "heading_err_2s_deg"}
+    for key, v in m["speeds"].items():
+        assert set(v) == {"pushout_max_m", "t90_s", "heading_err_2s_deg", "speed_at_cmd_mps"}
+        assert v["speed_at_cmd_mps"] == pytest.approx(float(key), rel=1e-6)  # it ran the commanded speed
         assert v["pushout_max_m"] == pytest.approx(0.5, abs=1e-9)
         assert v["t90_s"] == pytest.approx(0.9 * TURN / 4.0, abs=1e-6)
         assert v["heading_err_2s_deg"] == pytest.approx(0.0, abs=1e-6)
@@ -85,6 +86,9 @@ def test_turn_repeats_are_summarised_and_the_first_episode_stays_the_table(tmp_p
     assert (r["episodes"], r["fell"], r["fell_before_command"], r["completed"]) == (3, 1, 0, 2)
     assert r["pushout_max_m_median_completed"] == pytest.approx(1.0, abs=1e-9)  # median of 0.5 and 1.5
     assert len(r["pushout_max_m_each"]) == 3
+    # all three ran the same run-up (the synthetic record's speed) before the command
+    assert r["speed_at_cmd_mps_median"] == pytest.approx(m["speeds"]["4.5"]["speed_at_cmd_mps"])
+    assert r["speed_at_cmd_mps_median"] == pytest.approx(4.5, rel=1e-6)
     assert len(write_csvs(rec, tmp_path)) == 4  # one per speed, as without repeats
     md = write_results_md([rec], tmp_path).read_text()
     assert "Over 3 episodes per speed" in md and "1/3 / 1.00" in md
@@ -221,7 +225,8 @@ def test_mode_eval_fresh_policy_writes_every_file(tmp_path, compose_cfg, task):
     if task == "turn":
         assert set(m["speeds"]) == {"3.0", "4.5"}
         assert "repeats" not in m  # eval.turn.repeats = 1
-        assert all(set(v) == {"pushout_max_m", "t90_s", "heading_err_2s_deg"} for v in m["speeds"].values())
+        assert all(set(v) == {"pushout_max_m", "t90_s", "heading_err_2s_deg", "speed_at_cmd_mps"}
+                   for v in m["speeds"].values())
         with open(out / "turn_4.5.csv") as f:
             assert next(csv.reader(f)) == ["t", "x", "y", "yaw", "ideal_x", "ideal_y"]
     elif task == "aerial":

@@ -208,3 +208,15 @@ def test_turn_trace_that_fell_before_the_command_has_no_ideal_path():
     assert all(math.isnan(v) for v in tr.metrics().values())
     rows = tr.sampled()
     assert np.isnan(rows["ideal_x"]).all() and len(rows["t"]) == len(rows["x"]) > 0
+
+
+def test_speed_before_the_command():
+    t = np.linspace(0.0, 2.0, 201)
+    xy = np.stack([3.0 * t, np.zeros_like(t)], axis=1)  # 3 m/s along x
+    xy[t > 1.0] = xy[t > 1.0] * 0  # what happens after the command does not count
+    assert M.speed_before_mps(t, xy, 1.0) == pytest.approx(3.0, rel=1e-6)
+    assert M.speed_before_mps(t, xy, 1.0, window_s=0.25) == pytest.approx(3.0, rel=1e-6)
+    slow = np.stack([np.where(t < 0.75, 3.0 * t, 2.25 + 1.0 * (t - 0.75)), np.zeros_like(t)], axis=1)
+    assert M.speed_before_mps(t, slow, 1.0) == pytest.approx((0.75 + 0.25) / 0.5)  # 0.25 s at 3, 0.25 s at 1 m/s
+    assert math.isnan(M.speed_before_mps(t, xy, 0.3))   # the window starts before the recording
+    assert math.isnan(M.speed_before_mps(t, xy, 2.5))   # the recording ends before the command

@@ -29,6 +29,7 @@ __all__ = [
     "t90_s",
     "heading_err_deg",
     "heading_err_2s_deg",
+    "speed_before_mps",
     "tilt_from_body_z",
     "max_rotation_deg",
     "touchdown_index",
@@ -179,6 +180,19 @@ def heading_err_2s_deg(t, yaw, t_cmd: float, heading_target_rad: float) -> float
     if t_cmd + 2.0 > t[-1] + 1e-9:
         return float("nan")
     return heading_err_deg(t, yaw, t_cmd + 2.0, heading_target_rad)
+
+
+def speed_before_mps(t, xy, t_cmd: float, window_s: float = 0.5) -> float:
+    """Mean ground speed over the ``window_s`` before the command (m/s): the straight-line
+    displacement from ``t_cmd − window_s`` to ``t_cmd`` over ``window_s`` (positions interpolated).
+    ``nan`` if the recording does not cover the window. Push-out grows with the speed at the command
+    (roughly with its square), so compare policies at the speed they ran, not only the one commanded."""
+    t = _check_t(t)
+    xy = np.asarray(xy, dtype=float).reshape(-1, 2)
+    t0 = t_cmd - window_s
+    if window_s <= 0 or t0 < t[0] - 1e-9 or t_cmd > t[-1] + 1e-9:
+        return float("nan")
+    return float(np.linalg.norm(interp_at(t, xy, t_cmd) - interp_at(t, xy, t0)) / window_s)
 
 
 # -------------------------------------------------------------------------------------------- aerial

@@ -43,11 +43,13 @@ class TurnTrace:
 
     def metrics(self) -> dict:
         if self.t[-1] < self.t_cmd:  # fell before the command: nothing to measure
-            return {"pushout_max_m": math.nan, "t90_s": math.nan, "heading_err_2s_deg": math.nan}
+            return {"pushout_max_m": math.nan, "t90_s": math.nan, "heading_err_2s_deg": math.nan,
+                    "speed_at_cmd_mps": math.nan}
         return {
             "pushout_max_m": M.pushout_max_m(self.t, self.xy, self.t_cmd, self.heading_after_rad),
             "t90_s": M.t90_s(self.t, self.yaw, self.t_cmd, self.heading_after_rad),
             "heading_err_2s_deg": M.heading_err_2s_deg(self.t, self.yaw, self.t_cmd, self.heading_after_rad),
+            "speed_at_cmd_mps": M.speed_before_mps(self.t, self.xy, self.t_cmd),  # the 0.5 s before
         }
 
     def sampled(self, period_s: float = SAMPLE_PERIOD_S, before_s: float = 1.0) -> dict[str, np.ndarray]:

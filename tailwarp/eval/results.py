@@ -66,7 +66,8 @@ def _nanmedian(values) -> float:
 def turn_repeats_summary(traces) -> dict:
     """Per speed over its `eval.turn.repeats` episodes: `episodes`, `fell` (any physical failure),
     `fell_before_command`, `completed` (no fall until the end of the recording), the medians of
-    `pushout_max_m` / `t90_s` over the completed episodes, and every episode's push-out."""
+    `pushout_max_m` / `t90_s` over the completed episodes, the median speed in the 0.5 s before the
+    command over those that reached it, and every episode's push-out."""
     out = {}
     for v in sorted({tr.speed_mps for tr in traces}):
         runs = [(tr, tr.metrics()) for tr in traces if tr.speed_mps == v]
@@ -78,6 +79,8 @@ def turn_repeats_summary(traces) -> dict:
             "completed": len(done),
             "pushout_max_m_median_completed": _nanmedian(m["pushout_max_m"] for m in done),
             "t90_s_median_completed": _nanmedian(m["t90_s"] for m in done),
+            # over the episodes that reached the command (a fall after it does not change the run-up)
+            "speed_at_cmd_mps_median": _nanmedian(m["speed_at_cmd_mps"] for _, m in runs),
             "pushout_max_m_each": [m["pushout_max_m"] for _, m in runs],
         }
     return out
@@ -179,7 +182,8 @@ def results_markdown(records: list[EvalRecord]) -> str:
         lines += [f"Push-out: largest distance of the path from the ideal one after the {angle:g}° command "
                   "(see docs/evaluation.md). Paper: 1.74 m without the arm, 1.2 m with it, at 4.5 m/s.", ""]
         head = "| checkpoint | robot | " + " | ".join(f"push-out {s} m/s (m)" for s in speeds)
-        head += " | paper at 4.5 m/s (m) | t90 at 4.5 (s) | heading error 2 s at 4.5 (°) | fell (speed: time) |"
+        head += (" | paper at 4.5 m/s (m) | t90 at 4.5 (s) | heading error 2 s at 4.5 (°) | speed at the command, "
+                 + " / ".join(speeds) + " (m/s) | fell (speed: time) |")
         lines += [head, "|" + "---|" * (head.count("|") - 1)]
         for r, m in zip(records, md):
             cells = [_num(m["speeds"].get(s, {}).get("pushout_max_m")) for s in speeds]
@@ -187,18 +191,22 @@ def results_markdown(records: list[EvalRecord]) -> str:
             paper = PAPER["turn"]["pushout_max_m_4.5"].get(r.robot)
             falls = ", ".join(f"{speed_key(tr.speed_mps)}: {tr.fell_at_s:.2f} s" for tr in r.first_turns()
                               if tr.fell_at_s is not None) or "none"
+            ran = " / ".join(_num(m["speeds"].get(s, {}).get("speed_at_cmd_mps")) for s in speeds)
             lines.append(f"| {r.label} | {r.robot} | " + " | ".join(cells)
                          + f" | {_num(paper)} | {_num(at45.get('t90_s'))} | {_num(at45.get('heading_err_2s_deg'), '{:.1f}')}"
-                         + f" | {falls} |")
+                         + f" | {ran} | {falls} |")
         if any("repeats" in m for m in md):
             n = max(e["episodes"] for m in md for e in m.get("repeats", {}).values())
             lines += ["", f"Over {n} episodes per speed (each world with its own start-state noise; the table above "
-                      "is the first of them): falls, and the median push-out of the episodes that did not fall.", ""]
-            head = "| checkpoint | robot | " + " | ".join(f"{s} m/s: falls / median push-out (m)" for s in speeds) + " |"
+                      "is the first of them): falls, the median push-out of the episodes that did not fall, and "
+                      "the median speed the robot ran in the 0.5 s before the command (push-out grows with it).", ""]
+            head = ("| checkpoint | robot | "
+                    + " | ".join(f"{s} m/s: falls / median push-out (m) / speed at the command (m/s)" for s in speeds) + " |")
             lines += [head, "|" + "---|" * (head.count("|") - 1)]
             for r, m in zip(records, md):
                 reps = m.get("repeats", {})
                 cells = [f"{reps[s]['fell']}/{reps[s]['episodes']} / {_num(reps[s]['pushout_max_m_median_completed'])}"
+                         f" / {_num(reps[s].get('speed_at_cmd_mps_median'))}"
                          if s in reps else "–" for s in speeds]
                 lines.append(f"| {r.label} | {r.robot} | " + " | ".join(cells) + " |")
     elif task == "aerial":
