@@ -165,7 +165,8 @@ def run_bench(cfg: DictConfig) -> dict:
         "decimation": env.decimation, "timestep": float(cfg.sim.timestep),
         "physics_steps_per_s": physics, "env_steps_per_s": env_rate,
         "env_over_physics": env_rate / (physics / env.decimation),
-        "train_steps_per_s": train_rate, "train_logger": logger, "train_iteration_s": train_split, "step_breakdown_ms": breakdown,
+        "train_steps_per_s": train_rate, "train_logger": logger, "train_iteration_s": train_split,
+        "step_breakdown_ms": breakdown,
         "env_step_ms": 1e3 * env_s, "gpu_memory_gb": _gpu_memory(dev, in_use_before),
     }
     print(json.dumps(result, indent=2), flush=True)
