@@ -15,7 +15,7 @@ else
 TRAIN_ARGS ?= debug=short
 endif
 
-.PHONY: install test train demo clean
+.PHONY: install test train demo zoo-eval clean
 
 install: $(STAMP)
 
@@ -37,6 +37,10 @@ demo: install
 	  'checkpoint=[runs/zoo/aerial-none,runs/zoo/aerial-widowx,runs/zoo/aerial-viperx]' out=runs/demo/aerial
 	$(PY) -m tailwarp mode=play task=aerial robot=viperx device=cpu out=runs/demo/play
 	@echo "figures, metrics and video: runs/demo/ (results.md, aerial_rotation.png, play/aerial_viperx.mp4)"
+
+# `make zoo-eval`: every evaluation behind README "Results" again, from runs/zoo/ (CPU, ~7 minutes on 2 cores).
+zoo-eval: install
+	PY=$(PY) bash scripts/eval_zoo.sh
 
 train: install
 	$(PY) -m tailwarp task=turn robot=widowx stage=1 $(TRAIN_ARGS)

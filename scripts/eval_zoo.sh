@@ -1,0 +1,56 @@
+#!/usr/bin/env bash
+# Every evaluation behind README "Results", from the shipped policies in runs/zoo/, on the CPU:
+# each policy's runs/zoo/<task>-<robot>/eval/ and the comparisons in runs/zoo/compare/.
+#   bash scripts/eval_zoo.sh            (make zoo-eval; 6.5 minutes on 2 cores)
+#   DRY_RUN=1 bash scripts/eval_zoo.sh  prints the commands only
+# JOBS (default 2) evaluations run side by side; each writes its own folder. Logs: $LOGS (default
+# runs/.eval-logs, ignored by git), one file per evaluation. PY: the python (default .venv/bin/python).
+set -u
+PY=${PY:-.venv/bin/python}
+JOBS=${JOBS:-2}
+LOGS=${LOGS:-runs/.eval-logs}
+Z=runs/zoo
+C=$Z/compare
+E="$PY -m tailwarp mode=eval device=cpu"
+T2="[2.5,3.0]"
+commands=(
+  "$E task=aerial checkpoint=[$Z/aerial-none,$Z/aerial-widowx,$Z/aerial-viperx] out=$C/aerial"
+  "$E task=balance checkpoint=[$Z/balance-none,$Z/balance-widowx] out=$C/balance"
+  "$E task=balance checkpoint=[$Z/balance-none,$Z/balance-widowx] +eval.actions=sample out=$C/balance_sample"
+  "$E task=turn stage=2 checkpoint=[$Z/turn-none,$Z/turn-widowx] out=$C/turn"
+  "$E task=turn stage=2 checkpoint=[$Z/turn-none,$Z/turn-widowx] +eval.turn.repeats=8 +eval.turn.speeds_mps=[2.5,3.0,3.5,4.5] out=$C/turn_repeats"
+  "$E task=turn stage=2 checkpoint=[$Z/turn-none,$Z/turn-widowx] +eval.turn.repeats=8 +eval.turn.speeds_mps=$T2 +eval.turn.turn_angle_deg=45 out=$C/turn_45deg"
+  "$E task=turn stage=2 checkpoint=[$Z/turn-none,$Z/turn-widowx] +eval.turn.repeats=8 +eval.turn.speeds_mps=$T2 +eval.turn.turn_angle_deg=90 out=$C/turn_90deg"
+)
+for policy in "$Z"/*-*/; do
+  name=$(basename "$policy")
+  task=${name%%-*}
+  stage=$("$PY" -c "import json, sys; print(json.load(open(sys.argv[1]))['stage'])" "$policy/manifest.json")
+  commands+=("$E task=$task stage=$stage checkpoint=$Z/$name out=$Z/$name/eval")
+done
+
+if [ -n "${DRY_RUN:-}" ]; then
+  printf '%s\n' "${commands[@]}"
+  exit 0
+fi
+mkdir -p "$LOGS"
+status=0
+running=0
+for i in "${!commands[@]}"; do
+  cmd=${commands[$i]}
+  out=${cmd##*out=}
+  log="$LOGS/$(echo "$out" | tr '/' '_').log"
+  echo "[eval_zoo] $out"
+  bash -c "$cmd" > "$log" 2>&1 &
+  running=$((running + 1))
+  if [ "$running" -ge "$JOBS" ]; then
+    wait -n || { status=1; echo "[eval_zoo] a job failed; see $LOGS"; }
+    running=$((running - 1))
+  fi
+done
+while [ "$running" -gt 0 ]; do
+  wait -n || { status=1; echo "[eval_zoo] a job failed; see $LOGS"; }
+  running=$((running - 1))
+done
+[ "$status" -eq 0 ] && echo "[eval_zoo] done: runs/zoo/*/eval and runs/zoo/compare/*"
+exit "$status"
