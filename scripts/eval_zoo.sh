@@ -1,6 +1,7 @@
 #!/usr/bin/env bash
 # Every evaluation behind README "Results", from the shipped policies in runs/zoo/, on the CPU:
-# each policy's runs/zoo/<task>-<robot>/eval/ and the comparisons in runs/zoo/compare/.
+# each policy's runs/zoo/<task>-<robot>/eval/, the comparisons in runs/zoo/compare/, and the summary
+# figure docs/figures/results-vs-paper.png (scripts/plot_results.py).
 #   bash scripts/eval_zoo.sh            (make zoo-eval; 6.5 minutes on 2 cores)
 #   DRY_RUN=1 bash scripts/eval_zoo.sh  prints the commands only
 # JOBS (default 2) evaluations run side by side; each writes its own folder. Logs: $LOGS (default
@@ -52,5 +53,8 @@ while [ "$running" -gt 0 ]; do
   wait -n || { status=1; echo "[eval_zoo] a job failed; see $LOGS"; }
   running=$((running - 1))
 done
-[ "$status" -eq 0 ] && echo "[eval_zoo] done: runs/zoo/*/eval and runs/zoo/compare/*"
+if [ "$status" -eq 0 ]; then
+  "$PY" scripts/plot_results.py || status=1  # docs/figures/results-vs-paper.png from the comparisons
+  [ "$status" -eq 0 ] && echo "[eval_zoo] done: runs/zoo/*/eval, runs/zoo/compare/*, docs/figures/results-vs-paper.png"
+fi
 exit "$status"

@@ -1,0 +1,111 @@
+"""One figure of the shipped results beside the paper's, from the metrics.json files in runs/zoo/compare/.
+
+    python scripts/plot_results.py [--compare runs/zoo/compare] [--out docs/figures/results-vs-paper.png]
+
+Four panels, one bar per robot, ours beside the paper's where the paper gives a number:
+- aerial: max rotation toward upright in 0–0.5 s (`compare/aerial`), and landings;
+- balance: survival over the impulse grid, with mean and with sampled actions (`compare/balance`,
+  `compare/balance_sample`);
+- turn: falls in the 8 episodes of a 135° turn per commanded speed (`compare/turn_repeats`).
+The paper's numbers are tailwarp.eval.results.PAPER. A panel whose folder is missing is left out.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+from pathlib import Path
+
+from tailwarp.eval.results import PAPER
+
+ROBOTS = ("none", "widowx", "viperx")
+
+
+def load(compare: Path, name: str) -> dict[str, dict]:
+    """``{robot: metrics}`` of one comparison folder (``compare/<name>/<robot>/metrics.json``)."""
+    out = {}
+    for robot in ROBOTS:
+        p = compare / name / robot / "metrics.json"
+        if p.is_file():
+            out[robot] = json.loads(p.read_text())
+    return out
+
+
+def panels(compare: Path) -> list[dict]:
+    """What each panel draws: a title, a y label, and bars ``(group, series, value)``."""
+    out = []
+    aerial = load(compare, "aerial")
+    if aerial:
+        bars = []
+        for r, m in aerial.items():
+            bars += [(r, "ours", m["max_rotation_deg_0_5s"]), (r, "paper", PAPER["aerial"]["max_rotation_deg_0_5s"][r])]
+        out.append({"title": "aerial: rotation toward upright in 0–0.5 s", "ylabel": "degrees", "bars": bars})
+        bars = []
+        for r, m in aerial.items():
+            bars += [(r, "ours", 12 * m["success_rate"]), (r, "paper", 12 * PAPER["aerial"]["success_rate"][r])]
+        out.append({"title": "aerial: landings on the feet (of 12 drops)", "ylabel": "drops", "bars": bars})
+    mean, sample = load(compare, "balance"), load(compare, "balance_sample")
+    if mean:
+        bars = []
+        for r, m in mean.items():
+            bars.append((r, "ours, mean actions", 100 * m["survival_rate"]))
+            if r in sample:
+                bars.append((r, "ours, sampled actions", 100 * sample[r]["survival_rate"]))
+            bars.append((r, "paper", 100 * PAPER["balance"]["survival_rate"][r]))
+        out.append({"title": "balance: survival over the impulse grid", "ylabel": "%", "bars": bars})
+    turn = load(compare, "turn_repeats")
+    if turn:
+        bars = []
+        for r, m in turn.items():
+            for speed, rep in m.get("repeats", {}).items():
+                bars.append((r, f"{speed} m/s", rep["fell"]))
+        out.append({"title": "turn 135° (stage 2): falls in 8 episodes", "ylabel": "falls", "bars": bars})
+    return out
+
+
+def plot(compare: Path, out: Path) -> list[dict]:
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    import numpy as np
+
+    ps = panels(compare)
+    if not ps:
+        raise FileNotFoundError(f"{compare}: none of aerial, balance, turn_repeats has metrics.json files")
+    fig, axes = plt.subplots(1, len(ps), figsize=(4.6 * len(ps), 3.8), squeeze=False)
+    for ax, p in zip(axes.flat, ps):
+        groups = list(dict.fromkeys(g for g, _, _ in p["bars"]))
+        series = list(dict.fromkeys(s for _, s, _ in p["bars"]))
+        width = 0.8 / len(series)
+        for k, s in enumerate(series):
+            vals = {g: v for g, ss, v in p["bars"] if ss == s}
+            x = np.arange(len(groups)) + (k - (len(series) - 1) / 2) * width
+            hatch = "//" if s == "paper" else None
+            ax.bar(x, [vals.get(g, np.nan) for g in groups], width, label=s, hatch=hatch,
+                   color="lightgray" if s == "paper" else None, edgecolor="black", linewidth=0.5)
+        top = np.nanmax([v for _, _, v in p["bars"]] + [1.0])
+        ax.set_ylim(0, 1.3 * top)  # room for the legend above the bars
+        ax.set_xticks(np.arange(len(groups)), groups)
+        ax.set_title(p["title"], fontsize=10)
+        ax.set_ylabel(p["ylabel"])
+        ax.grid(axis="y", alpha=0.3)
+        ax.legend(fontsize=7, loc="upper left", ncol=2)
+    fig.tight_layout()
+    out.parent.mkdir(parents=True, exist_ok=True)
+    fig.savefig(out, dpi=110)
+    plt.close(fig)
+    return ps
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--compare", type=Path, default=Path("runs/zoo/compare"))
+    ap.add_argument("--out", type=Path, default=Path("docs/figures/results-vs-paper.png"))
+    args = ap.parse_args()
+    ps = plot(args.compare, args.out)
+    print(f"wrote {args.out}: {', '.join(p['title'] for p in ps)}")
+
+
+if __name__ == "__main__":
+    main()

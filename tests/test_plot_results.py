@@ -1,0 +1,40 @@
+"""scripts/plot_results.py: the shipped results beside the paper's, from runs/zoo/compare/*/metrics.json."""
+
+from __future__ import annotations
+
+import importlib.util
+import json
+import shutil
+from pathlib import Path
+
+import pytest
+
+from tailwarp.eval.results import PAPER
+
+REPO = Path(__file__).resolve().parents[1]
+_spec = importlib.util.spec_from_file_location("plot_results", REPO / "scripts" / "plot_results.py")
+pr = importlib.util.module_from_spec(_spec)
+_spec.loader.exec_module(pr)
+COMPARE = REPO / "runs" / "zoo" / "compare"
+
+
+def test_bars_are_the_shipped_metrics_and_the_papers(tmp_path):
+    ps = {p["title"].split(":")[0] + ":" + p["ylabel"]: p["bars"] for p in pr.panels(COMPARE)}
+    viperx = json.loads((COMPARE / "aerial" / "viperx" / "metrics.json").read_text())
+    rot = dict(((g, s), v) for g, s, v in ps["aerial:degrees"])
+    assert rot[("viperx", "ours")] == viperx["max_rotation_deg_0_5s"]
+    assert rot[("viperx", "paper")] == PAPER["aerial"]["max_rotation_deg_0_5s"]["viperx"]
+    sample = json.loads((COMPARE / "balance_sample" / "widowx" / "metrics.json").read_text())
+    bal = dict(((g, s), v) for g, s, v in ps["balance:%"])
+    assert bal[("widowx", "ours, sampled actions")] == pytest.approx(100 * sample["survival_rate"])
+    turn = json.loads((COMPARE / "turn_repeats" / "none" / "metrics.json").read_text())
+    falls = dict(((g, s), v) for g, s, v in ps["turn 135° (stage 2):falls"])
+    assert falls[("none", "3.0 m/s")] == turn["repeats"]["3.0"]["fell"]
+    out = tmp_path / "fig.png"
+    pr.plot(COMPARE, out)
+    assert out.stat().st_size > 10_000
+    # only the aerial comparison: two panels; none at all: a clear error
+    shutil.copytree(COMPARE / "aerial", tmp_path / "c" / "aerial")
+    assert [p["ylabel"] for p in pr.panels(tmp_path / "c")] == ["degrees", "drops"]
+    with pytest.raises(FileNotFoundError, match="none of aerial, balance, turn_repeats"):
+        pr.plot(tmp_path / "empty", out)
