@@ -64,11 +64,10 @@ def panels(compare: Path) -> list[dict]:
 
 
 def plot(compare: Path, out: Path) -> list[dict]:
-    import matplotlib
-
-    matplotlib.use("Agg")
     import matplotlib.pyplot as plt
     import numpy as np
+
+    from tailwarp.eval.figures import save_figure  # sets the Agg backend
 
     ps = panels(compare)
     if not ps:
@@ -91,10 +90,7 @@ def plot(compare: Path, out: Path) -> list[dict]:
         ax.set_ylabel(p["ylabel"])
         ax.grid(axis="y", alpha=0.3)
         ax.legend(fontsize=7, loc="upper left", ncol=2)
-    fig.tight_layout()
-    out.parent.mkdir(parents=True, exist_ok=True)
-    fig.savefig(out, dpi=110)
-    plt.close(fig)
+    save_figure(fig, out)
     return ps
 
 

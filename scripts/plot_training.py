@@ -50,10 +50,9 @@ def resume_points(run_dir: Path) -> list[int]:
 
 def plot(runs: list[Path], out: Path, tags: list[str] | None = None) -> list[str]:
     """Write the figure; return the tags drawn."""
-    import matplotlib
-
-    matplotlib.use("Agg")
     import matplotlib.pyplot as plt
+
+    from tailwarp.eval.figures import save_figure  # sets the Agg backend
 
     data = {r: read_scalars(r) for r in runs}
     if tags is None:
@@ -79,10 +78,7 @@ def plot(runs: list[Path], out: Path, tags: list[str] | None = None) -> list[str
     for ax in list(axes.flat)[len(tags):]:
         ax.axis("off")
     axes.flat[0].legend(fontsize=7)
-    fig.tight_layout()
-    out.parent.mkdir(parents=True, exist_ok=True)
-    fig.savefig(out, dpi=110)
-    plt.close(fig)
+    save_figure(fig, out)
     return tags
 
 

@@ -68,7 +68,7 @@ def turn_figure(records: list[EvalRecord], path: Path) -> Path:
         ax.legend(fontsize=8, loc="best")
     fig.suptitle(f"Turn trajectories: a dot every {SAMPLE_PERIOD_S:g} s\n(grey: before the command; +: command point)",
                  fontsize=10)
-    return _save(fig, path)
+    return save_figure(fig, path)
 
 
 def _command_frame(tr, x, y):
@@ -103,7 +103,7 @@ def aerial_figure(records: list[EvalRecord], path: Path, window_s: float = 0.5) 
         axes[-1].plot([], [], style[h], color="k", lw=1, label=f"{h:g} m")
     axes[-1].legend(fontsize=8)
     fig.suptitle("Aerial reorientation")
-    return _save(fig, path)
+    return save_figure(fig, path)
 
 
 def balance_figure(records: list[EvalRecord], path: Path) -> Path:
@@ -126,7 +126,7 @@ def balance_figure(records: list[EvalRecord], path: Path) -> Path:
         ax.legend(fontsize=8, loc="upper right")
     lo, hi = records[0].training_region_Ns
     fig.suptitle(f"Impulse survival (x = 0 plane); black: training region {lo:g}–{hi:g} N·s")
-    return _save(fig, path)
+    return save_figure(fig, path)
 
 
 FIGURES = {"turn": ("turn_trajectories.png", turn_figure), "aerial": ("aerial_rotation.png", aerial_figure),
@@ -140,7 +140,8 @@ def write_figure(records: list[EvalRecord], out_dir: Path) -> Path:
     return fn(records, Path(out_dir) / name)
 
 
-def _save(fig, path: Path) -> Path:
+def save_figure(fig, path: Path) -> Path:
+    """Lay out, write (PNG, 120 dpi, folders made) and close ``fig``; return ``path``."""
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
     fig.tight_layout()
