@@ -409,6 +409,9 @@ def _start_manifest(run_dir: Path, resolved: dict, task: str, robot: str, stage:
             keys = ", ".join(list(changed)[:8]) + (" ..." if len(changed) > 8 else "")
             print(f"warning: resuming {run_dir.name} with a config that differs from the run's in: {keys}",
                   file=sys.stderr, flush=True)
+            # config.yaml describes how the newest checkpoints were trained (evaluation reads it, e.g. the
+            # std cap for eval.actions=sample); the older values stay in the manifest's `resumes`.
+            atomic_write_text(old_cfg_path, OmegaConf.to_yaml(OmegaConf.create(resolved)))
         manifest.setdefault("resumes", []).append({
             "at_iteration": start, "from_checkpoint": str(start_ckpt["infos"].get("path")) if start_ckpt else None,
             "time": now_iso(), "changed": changed, "git": git_info(), "host": host_info(),

@@ -124,6 +124,18 @@ def test_resume_true_continues_the_newest_run_in_place(tmp_path):
         _train(tmp_path, "task=aerial", "resume=true")
 
 
+def test_resume_with_a_changed_setting_rewrites_config_yaml_and_records_the_old_value(tmp_path):
+    """config.yaml says how the newest checkpoints were trained (eval reads it); the manifest keeps the old value."""
+    from omegaconf import OmegaConf
+
+    cap = "agent.actor.distribution_cfg.std_range"
+    run = _train(tmp_path, "max_iterations=2")
+    assert OmegaConf.load(run / "config.yaml").agent.actor.distribution_cfg.std_range[1] == pytest.approx(1e6)
+    _train(tmp_path, "resume=true", "max_iterations=3", f"{cap}=[1e-6,0.5]")
+    assert OmegaConf.load(run / "config.yaml").agent.actor.distribution_cfg.std_range[1] == pytest.approx(0.5)
+    assert _manifest(run)["resumes"][0]["changed"][cap] == [[1e-6, 1e6], [1e-6, 0.5]]
+
+
 def test_resume_path_alone_continues_with_the_runs_own_settings(tmp_path):
     """resume=PATH needs no other override: the run's recorded command line (robot, num_envs, seed,
     network sizes, ...) is composed again; max_iterations defaults to the run's own target."""
