@@ -2,11 +2,12 @@
 
     python scripts/plot_results.py [--compare runs/zoo/compare] [--out docs/figures/results-vs-paper.png]
 
-Four panels, one bar per robot, ours beside the paper's where the paper gives a number:
+Bar panels, one bar per robot, ours beside the paper's where the paper gives a number:
 - aerial: max rotation toward upright in 0–0.5 s (`compare/aerial`), and landings;
 - balance: survival over the impulse grid, with mean and with sampled actions (`compare/balance`,
   `compare/balance_sample`);
-- turn: falls in the 8 episodes of a 135° turn per commanded speed (`compare/turn_repeats`).
+- turn: falls in the 8 episodes of a 135° turn per commanded speed (`compare/turn_repeats`), and the
+  push-out of every episode without a fall against the speed it ran before the command (a scatter).
 The paper's numbers are tailwarp.eval.results.PAPER. A panel whose folder is missing is left out.
 """
 
@@ -60,7 +61,29 @@ def panels(compare: Path) -> list[dict]:
             for speed, rep in m.get("repeats", {}).items():
                 bars.append((r, f"{speed} m/s", rep["fell"]))
         out.append({"title": "turn 135° (stage 2): falls in 8 episodes", "ylabel": "falls", "bars": bars})
+        # The policies do not run the commanded speed, and push-out grows with the speed run: compare
+        # push-out at the speed each episode actually ran (metrics' *_each lists; older ones lack them).
+        points = []
+        for r, m in turn.items():
+            for rep in m.get("repeats", {}).values():
+                each = zip(rep.get("speed_at_cmd_mps_each", []), rep.get("pushout_max_m_each", []), rep.get("fell_each", []))
+                points += [(r, v, d) for v, d, fell in each if not fell and v is not None and d is not None]
+        if points:
+            out.append({"title": "turn 135°: push-out vs speed run (episodes without a fall)",
+                        "ylabel": "push-out (m)", "xlabel": "speed in the 0.5 s before the command (m/s)",
+                        "points": points, "paper": PAPER["turn"]["pushout_max_m_4.5"]})
     return out
+
+
+def _scatter(ax, p) -> None:
+    """Push-out against the speed run; the paper's two points at 4.5 m/s as open markers."""
+    for k, r in enumerate(dict.fromkeys(g for g, _, _ in p["points"])):
+        xs, ys = zip(*[(v, d) for g, v, d in p["points"] if g == r])
+        ax.scatter(xs, ys, s=18, color=f"C{k}", label=f"ours, {r}")
+        if r in p["paper"]:
+            ax.scatter([4.5], [p["paper"][r]], s=60, facecolors="none", edgecolors=f"C{k}", label=f"paper, {r}")
+    ax.set_xlabel(p["xlabel"])
+    ax.legend(fontsize=7, loc="upper left")
 
 
 def plot(compare: Path, out: Path) -> list[dict]:
@@ -72,8 +95,18 @@ def plot(compare: Path, out: Path) -> list[dict]:
     ps = panels(compare)
     if not ps:
         raise FileNotFoundError(f"{compare}: none of aerial, balance, turn_repeats has metrics.json files")
-    fig, axes = plt.subplots(1, len(ps), figsize=(4.6 * len(ps), 3.8), squeeze=False)
+    cols = min(3, len(ps))
+    rows = (len(ps) + cols - 1) // cols
+    fig, axes = plt.subplots(rows, cols, figsize=(4.6 * cols, 3.8 * rows), squeeze=False)
+    for ax in list(axes.flat)[len(ps):]:
+        ax.axis("off")
     for ax, p in zip(axes.flat, ps):
+        ax.set_title(p["title"], fontsize=10)
+        ax.set_ylabel(p["ylabel"])
+        ax.grid(axis="y", alpha=0.3)
+        if "points" in p:
+            _scatter(ax, p)
+            continue
         groups = list(dict.fromkeys(g for g, _, _ in p["bars"]))
         series = list(dict.fromkeys(s for _, s, _ in p["bars"]))
         width = 0.8 / len(series)
@@ -86,9 +119,6 @@ def plot(compare: Path, out: Path) -> list[dict]:
         top = np.nanmax([v for _, _, v in p["bars"]] + [1.0])
         ax.set_ylim(0, 1.3 * top)  # room for the legend above the bars
         ax.set_xticks(np.arange(len(groups)), groups)
-        ax.set_title(p["title"], fontsize=10)
-        ax.set_ylabel(p["ylabel"])
-        ax.grid(axis="y", alpha=0.3)
         ax.legend(fontsize=7, loc="upper left", ncol=2)
     save_figure(fig, out)
     return ps

@@ -63,16 +63,34 @@ class IterationSigmoid(Curriculum):
 class RewardStep(Curriculum):
     """reward_step += 1 whenever an iteration's mean total reward exceeds `threshold` (4.75);
     V_x = 1.77 + 2.73 / (1 + exp(−0.01·(reward_step − 100))) (eq. 3);
-    turn window = base + min(cap, reward_step) = 1 + min(300, reward_step) control steps (eq. 4)."""
+    turn window = base + min(cap, reward_step) = 1 + min(300, reward_step) control steps (eq. 4).
+    Optional `gate` (ours): promote only while one reward term's per-step mean stays above a floor."""
 
     name = "reward_step"
 
     def __init__(self, cfg):
         super().__init__(cfg)
         self.reward_step = 0
+        # `gate` (ours; null = the paper): also require the iteration's mean k·f per world-step of one reward
+        # term (`stats["reward_term_step_mean"][term]`) to be at least `min_step_mean`.
+        self.gate = cfg.get("gate")
+        if self.gate is not None and ("term" not in self.gate or "min_step_mean" not in self.gate):
+            raise ValueError(f"curriculum reward_step: gate needs `term` and `min_step_mean`, got {dict(self.gate)}")
+
+    def _gate_open(self, stats: dict | None) -> bool:
+        if self.gate is None:
+            return True
+        means = (stats or {}).get("reward_term_step_mean")
+        if means is None:
+            return False
+        term = str(self.gate.term)
+        if term not in means:
+            raise ValueError(f"curriculum reward_step: gate.term={term!r} is not a reward term of this task; "
+                             f"its terms are {sorted(means)}")
+        return means[term] >= float(self.gate.min_step_mean)
 
     def on_iteration_end(self, mean_reward: float, stats: dict | None = None) -> None:
-        if mean_reward > float(self.cfg.threshold):
+        if mean_reward > float(self.cfg.threshold) and self._gate_open(stats):
             self.reward_step += 1
         super().on_iteration_end(mean_reward, stats)
 

@@ -125,6 +125,7 @@ class TailwarpEnv(VecEnv):
         self._iter_done = torch.zeros((), device=dev)
         self._iter_timeouts = torch.zeros((), device=dev)
         self._iter_term_sums = torch.zeros(len(self.rewards.terms), device=dev)
+        self._iter_term_steps = torch.zeros(len(self.rewards.terms), device=dev)  # sum of k·f per term over the iteration
         self._iter_causes = torch.zeros(len(self.terminations.names), device=dev)
         self._iter_bad = torch.zeros((), device=dev)
         self._iter_ep_len = torch.zeros((), device=dev)
@@ -245,6 +246,7 @@ class TailwarpEnv(VecEnv):
         self._iter_done += d.sum()
         self._iter_timeouts += time_outs.float().sum()
         self._iter_term_sums += (self.rewards.episode_sums * d[:, None]).sum(dim=0)
+        self._iter_term_steps += self.rewards.last_values.sum(dim=0)
         self._iter_causes += (fired.float() * d[:, None]).sum(dim=0)
         self._iter_bad += bad.float().sum()
         self._iter_ep_len += (self.episode_length_buf.float() * d).sum()
@@ -265,14 +267,18 @@ class TailwarpEnv(VecEnv):
         pushes = self.events.take_started_count() if self.events is not None else 0
         stats = {"episode_survival": timeouts / ended if ended > 0 else None,
                  "push_survival": min(1.0, max(0.0, 1.0 - (ended - timeouts) / pushes)) if pushes > 0 else None}
+        survival_keys = list(stats)
+        # mean k·f of each reward term per world-step of the iteration (a curriculum gate may read one)
+        term_means = (self._iter_term_steps / (self._iter_steps * self.num_envs)).tolist()
+        stats["reward_term_step_mean"] = dict(zip(self.rewards.names, term_means))
         episodes = self._iter_done.clamp_min(1.0)
         log = {f"Episode_Reward/{k}": self._iter_term_sums[i] / episodes for i, k in enumerate(self.rewards.names)}
         log.update({f"Episode_Termination/{k}": self._iter_causes[i] / episodes for i, k in enumerate(self.terminations.names)})
         log["Episode/length_s"] = self._iter_ep_len / episodes * self.dt
         log["Train/mean_step_reward"] = torch.tensor(mean_reward)
-        for key, value in stats.items():
-            if value is not None:
-                log[f"Episode/{key}"] = torch.tensor(value)
+        for key in survival_keys:
+            if stats[key] is not None:
+                log[f"Episode/{key}"] = torch.tensor(stats[key])
         bad = int(self._iter_bad.item())
         self.total_bad_worlds += bad
         log["Sim/bad_worlds"] = torch.tensor(float(bad))
@@ -280,7 +286,8 @@ class TailwarpEnv(VecEnv):
         self._apply_curriculum()
         log.update({f"Curriculum/{k}": torch.tensor(float(v)) for k, v in self.curriculum.values().items()})
         self._iter_steps = 0
-        for buf in (self._iter_reward, self._iter_done, self._iter_timeouts, self._iter_term_sums, self._iter_causes, self._iter_bad, self._iter_ep_len):
+        for buf in (self._iter_reward, self._iter_done, self._iter_timeouts, self._iter_term_sums, self._iter_term_steps,
+                    self._iter_causes, self._iter_bad, self._iter_ep_len):
             buf.zero_()
         return log
 

@@ -86,6 +86,8 @@ def test_turn_repeats_are_summarised_and_the_first_episode_stays_the_table(tmp_p
     assert (r["episodes"], r["fell"], r["fell_before_command"], r["completed"]) == (3, 1, 0, 2)
     assert r["pushout_max_m_median_completed"] == pytest.approx(1.0, abs=1e-9)  # median of 0.5 and 1.5
     assert len(r["pushout_max_m_each"]) == 3
+    assert r["fell_each"] == [False, False, True]
+    assert r["speed_at_cmd_mps_each"] == pytest.approx([4.5] * 3, rel=1e-6)
     # all three ran the same run-up (the synthetic record's speed) before the command
     assert r["speed_at_cmd_mps_median"] == pytest.approx(m["speeds"]["4.5"]["speed_at_cmd_mps"])
     assert r["speed_at_cmd_mps_median"] == pytest.approx(4.5, rel=1e-6)

@@ -49,7 +49,7 @@ def test_train_round_unpacks_resumes_and_packs(tmp_path):
            "BUDGET": "60", "STARTUP": "30", "NUM_ENVS": "64", "STUB_LOG": str(tmp_path / "calls.txt")}
     (tmp_path / "runs").mkdir()
     res = subprocess.run(["bash", str(REPO / "scripts/gpu/train_round.sh"), "turn:none:2:10",
-                          "aerial:viperx:1:10:agent.a=1,agent.c=[1e-6,0.5],agent.b=2"], cwd=REPO, env=env, capture_output=True, text=True)
+                          "aerial:viperx:1:10:agent.a=1,agent.c=[1e-6,0.5],agent.b=2,c.g={term:x,min:0.8}"], cwd=REPO, env=env, capture_output=True, text=True)
     assert res.returncode == 0, res.stderr
     assert "[round] unpacked" in res.stdout
     assert "turn/none/stage2 iterations=10 resume=true" in res.stdout  # its folder came in the carried tgz
@@ -57,6 +57,6 @@ def test_train_round_unpacks_resumes_and_packs(tmp_path):
     calls = (tmp_path / "calls.txt").read_text().splitlines()
     aerial = next(c for c in calls if "task=aerial" in c)
     assert aerial.startswith("-s INT 90 python -m tailwarp")  # BUDGET + STARTUP backstop
-    assert "time_budget_s=60" in aerial and "agent.a=1 agent.c=[1e-6,0.5] agent.b=2" in aerial and "num_envs=64" in aerial
+    assert "time_budget_s=60" in aerial and "agent.a=1 agent.c=[1e-6,0.5] agent.b=2 c.g={term:x,min:0.8}" in aerial and "num_envs=64" in aerial
     out = sorted(p.name for p in (tmp_path / "out").iterdir())
     assert out == ["logs.tgz", "run-turn-none-stage2.tgz"]  # the stub trained nothing new for aerial

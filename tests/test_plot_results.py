@@ -19,7 +19,7 @@ COMPARE = REPO / "runs" / "zoo" / "compare"
 
 
 def test_bars_are_the_shipped_metrics_and_the_papers(tmp_path):
-    ps = {p["title"].split(":")[0] + ":" + p["ylabel"]: p["bars"] for p in pr.panels(COMPARE)}
+    ps = {p["title"].split(":")[0] + ":" + p["ylabel"]: p.get("bars", p.get("points")) for p in pr.panels(COMPARE)}
     viperx = json.loads((COMPARE / "aerial" / "viperx" / "metrics.json").read_text())
     rot = dict(((g, s), v) for g, s, v in ps["aerial:degrees"])
     assert rot[("viperx", "ours")] == viperx["max_rotation_deg_0_5s"]
@@ -30,6 +30,19 @@ def test_bars_are_the_shipped_metrics_and_the_papers(tmp_path):
     turn = json.loads((COMPARE / "turn_repeats" / "none" / "metrics.json").read_text())
     falls = dict(((g, s), v) for g, s, v in ps["turn 135° (stage 2):falls"])
     assert falls[("none", "3.0 m/s")] == turn["repeats"]["3.0"]["fell"]
+    # the shipped scatter: every episode of the bare robot that did not fall, at the speed it ran
+    done = sum(r["episodes"] - r["fell"] for r in turn["repeats"].values())
+    assert len([p for p in ps["turn 135°:push-out (m)"] if p[0] == "none"]) == done
+    # push-out against the speed run: one point per episode without a fall, from the *_each lists
+    # (shipped metrics written before these lists existed give no points and no panel)
+    rep = {"repeats": {"3.0": {"fell": 1, "speed_at_cmd_mps_each": [3.1, 2.9, None],
+                               "pushout_max_m_each": [2.0, 1.5, None], "fell_each": [False, True, True]}}}
+    (tmp_path / "t" / "turn_repeats" / "widowx").mkdir(parents=True)
+    (tmp_path / "t" / "turn_repeats" / "widowx" / "metrics.json").write_text(json.dumps(rep))
+    scatter = [p for p in pr.panels(tmp_path / "t") if "points" in p]
+    assert len(scatter) == 1 and scatter[0]["points"] == [("widowx", 3.1, 2.0)]
+    assert scatter[0]["paper"]["widowx"] == PAPER["turn"]["pushout_max_m_4.5"]["widowx"]
+    pr.plot(tmp_path / "t", tmp_path / "t.png")
     out = tmp_path / "fig.png"
     pr.plot(COMPARE, out)
     assert out.stat().st_size > 10_000

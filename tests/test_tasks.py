@@ -48,6 +48,37 @@ def test_reward_step_threshold_logic_and_schedules():
     assert logistic(0, 1, 1, 1, 0) == 1.5
 
 
+def test_reward_step_gate_holds_the_curriculum_while_a_reward_term_is_low():
+    cfg = OmegaConf.load(f"{CONF_DIR}/curriculum/reward_step.yaml")
+    assert compose_cfg("task=turn", "stage=2").curriculum.gate is None  # the paper: reward alone
+    c = build_curriculum(OmegaConf.merge(cfg, {"gate": {"term": "lin_vel", "min_step_mean": 0.8}}))
+    st = lambda v: {"reward_term_step_mean": {"lin_vel": v, "yaw_rate": 3.0}}  # noqa: E731
+    for r, stats in ((5.0, st(0.9)), (5.0, st(0.1)), (4.0, st(0.9)), (5.0, st(0.8)), (5.0, None)):
+        c.on_iteration_end(r, stats)
+    assert c.reward_step == 2 and c.iteration == 5  # high reward and lin_vel >= 0.8: iterations 1 and 4
+    bad = build_curriculum(OmegaConf.merge(cfg, {"gate": {"term": "lin_vell", "min_step_mean": 0.8}}))
+    with pytest.raises(ValueError, match=r"gate.term='lin_vell' is not a reward term.*'lin_vel'"):
+        bad.on_iteration_end(5.0, st(0.9))
+    with pytest.raises(ValueError, match="gate needs `term` and `min_step_mean`"):
+        build_curriculum(OmegaConf.merge(cfg, {"gate": {"term": "lin_vel"}}))
+
+
+@pytest.mark.parametrize("mode", ["fixed", "up_to"])
+def test_curriculum_vx_fixed_gives_every_world_the_value_up_to_draws_below_it(mode):
+    from tailwarp.tasks.commands import Commands
+
+    cfg = OmegaConf.merge(compose_cfg("task=turn", "stage=2").task.commands, {"curriculum_vx": mode})
+    c = Commands(512, "cpu", cfg, 0.02, torch.Generator().manual_seed(0))
+    c.vx_override = 3.0
+    c.resample(torch.ones(512, dtype=torch.bool), torch.zeros(512))
+    if mode == "fixed":
+        assert torch.all(c.vx == 3.0)
+    else:
+        assert float(c.vx.min()) >= 1.0 and float(c.vx.max()) <= 3.0 and float(c.vx.std()) > 0.4  # U[1, 3]: std 0.58
+    with pytest.raises(ValueError, match="curriculum_vx must be one of"):
+        Commands(4, "cpu", OmegaConf.merge(cfg, {"curriculum_vx": "upto"}), 0.02, torch.Generator())
+
+
 def test_paper_curriculum_chosen_by_task_and_stage():
     assert compose_cfg("task=turn", "stage=1").curriculum.name == "iteration_sigmoid"
     assert compose_cfg("task=turn", "stage=2").curriculum.name == "reward_step"
@@ -102,7 +133,9 @@ def test_iteration_stats_count_pushes_and_falls():
                 assert int(env.events.started) == 4  # one pulse started in each world so far
             _, _, dones, extras = env.step(zero)
             falls += int((dones & ~extras["time_outs"]).sum())
-        assert len(seen) == 1 and set(seen[0]) == {"push_survival", "episode_survival"}
+        assert len(seen) == 1 and set(seen[0]) == {"push_survival", "episode_survival", "reward_term_step_mean"}
+        # per-term means of k·f over the iteration's world-steps, one per reward term
+        assert set(seen[0]["reward_term_step_mean"]) == set(env.rewards.names)
         assert seen[0]["push_survival"] == pytest.approx(1.0 - falls / 4)
         assert extras["log"]["Episode/push_survival"] == pytest.approx(1.0 - falls / 4)
         assert env.events.take_started_count() == 0  # the iteration's read emptied the counter

@@ -18,6 +18,9 @@ observations:
 commands:
   kind: heading_turn
   vx_mps: [1.0, 4.5]            # used only when the curriculum sets no V_x (curriculum=none)
+  # fixed: every world runs the curriculum's V_x (our reading of the paper); up_to (ours): each world draws
+  # U[vx_mps[0], V_x]. With fixed, session 4's policies ran their training speed whatever was commanded.
+  curriculum_vx: fixed
   vy_mps: [0.0, 0.0]            # V_y command: 0, the paper runs straight
   turn_angle_deg: [0.0, 135.0]  # magnitude of the heading jump, either direction (paper: 0°–135°)
   run_s: 1.5                    # run-up before the turn window opens (our choice: time to reach speed)

@@ -2,7 +2,8 @@
 # One round of GPU training: several runs side by side on one GPU, each resumed if its folder exists.
 # On the GPU machine, after `. .devkit/b/env.sh`:
 #   BUDGET=480 NUM_ENVS=4096 bash scripts/gpu/train_round.sh task:robot:stage:iterations[:override,override] ...
-# (a list value keeps its commas: turn:widowx:2:3000:agent.actor.distribution_cfg.std_range=[1e-6,1.0],env_compile=true)
+# (a list or dict value keeps its commas: turn:widowx:2:3000:agent.actor.distribution_cfg.std_range=[1e-6,1.0],env_compile=true,
+#  curriculum.gate={term:lin_vel,min_step_mean:0.8})
 # Every run stops at its max_iterations or after BUDGET seconds of training (time_budget_s: a clean stop
 # at an iteration boundary, checkpoint saved, run marked "paused"), and is resumed in place by the next
 # round; `timeout` (BUDGET + STARTUP s, default 90; allow ~150 on a fresh machine where the runs compile
@@ -24,10 +25,10 @@ for job in "$@"; do
   resume=false; ls "$dir"/*/manifest.json >/dev/null 2>&1 && resume=true
   log="$OUT/logs/$task-$robot-s$stage.log"
   echo "[round] $task/$robot/stage$stage iterations=$iters resume=$resume extra=${extra:-}"
-  # overrides are comma-separated; commas inside [...] belong to a list value (std_range=[1e-6,1.0])
+  # overrides are comma-separated; commas inside [...] or {...} belong to a list or dict value (std_range=[1e-6,1.0])
   extra_args=()
   [ -n "${extra:-}" ] && mapfile -t extra_args < <(python -c 'import re, sys
-for a in re.split(r",(?![^\[\]]*\])", sys.argv[1]):
+for a in re.split(r",(?![^\[\]{}]*[\]}])", sys.argv[1]):
     if a: print(a)' "$extra")
   timeout -s INT "$((BUDGET + STARTUP))" python -m tailwarp task="$task" robot="$robot" stage="$stage" device=cuda \
     num_envs="$NUM_ENVS" max_iterations="$iters" run_root="$RUN_ROOT" resume=$resume \

@@ -67,7 +67,7 @@ def turn_repeats_summary(traces) -> dict:
     """Per speed over its `eval.turn.repeats` episodes: `episodes`, `fell` (any physical failure),
     `fell_before_command`, `completed` (no fall until the end of the recording), the medians of
     `pushout_max_m` / `t90_s` over the completed episodes, the median speed in the 0.5 s before the
-    command over those that reached it, and every episode's push-out."""
+    command over those that reached it, and every episode's push-out, speed at the command and fall."""
     out = {}
     for v in sorted({tr.speed_mps for tr in traces}):
         runs = [(tr, tr.metrics()) for tr in traces if tr.speed_mps == v]
@@ -82,6 +82,8 @@ def turn_repeats_summary(traces) -> dict:
             # over the episodes that reached the command (a fall after it does not change the run-up)
             "speed_at_cmd_mps_median": _nanmedian(m["speed_at_cmd_mps"] for _, m in runs),
             "pushout_max_m_each": [m["pushout_max_m"] for _, m in runs],
+            "speed_at_cmd_mps_each": [m["speed_at_cmd_mps"] for _, m in runs],
+            "fell_each": [tr.fell_at_s is not None for tr, _ in runs],
         }
     return out
 

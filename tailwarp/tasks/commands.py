@@ -4,6 +4,9 @@
 - `kind`: `none` (aerial: zero speeds, heading = start yaw), `velocity` (balance: speeds sampled,
   heading held at the start yaw), `heading_turn` (turn: as `velocity`, plus one heading jump).
 - `vx_mps`, `vy_mps`: `[lo, hi]` uniform ranges; a curriculum may replace V_x by its scheduled value.
+- `curriculum_vx`: how a curriculum's V_x is used: `fixed` (every world gets it; our reading of the
+  paper) or `up_to` (ours: each world draws U[vx_mps[0], V_x], so the policy keeps seeing the slower
+  commands it has learned).
 - `turn_angle_deg: [lo, hi]`: magnitude of the heading jump, sign drawn ±1 with equal odds
   (the paper: "turn commands ranging from 0° to 135°", both directions).
 - `run_s`: time before the turn may be issued (the robot gets to speed first). `turn_window_steps`:
@@ -21,6 +24,7 @@ import torch
 from tailwarp.tasks.sampling import random_sign, uniform
 
 KINDS = ("none", "velocity", "heading_turn")
+CURRICULUM_VX = ("fixed", "up_to")
 
 
 class Commands:
@@ -38,6 +42,9 @@ class Commands:
         self.turn_step = torch.full((num_envs,), -1, dtype=torch.long, device=device)
         self.turned = torch.zeros(num_envs, dtype=torch.bool, device=device)
         self.vx_override: float | None = None  # set by a curriculum
+        self.curriculum_vx = str(cfg.get("curriculum_vx", "fixed"))
+        if self.curriculum_vx not in CURRICULUM_VX:
+            raise ValueError(f"task.commands.curriculum_vx must be one of {CURRICULUM_VX}, got {self.curriculum_vx!r}")
         self.turn_window_steps = int(cfg.get("turn_window_steps", 1) or 1)
 
     def _uniform(self, lo_hi, n: int) -> torch.Tensor:
@@ -50,7 +57,12 @@ class Commands:
         if self.kind == "none":
             vx, vy = zero, zero
         else:
-            vx = self._uniform(self.cfg.vx_mps, n) if self.vx_override is None else zero + self.vx_override
+            if self.vx_override is None:
+                vx = self._uniform(self.cfg.vx_mps, n)
+            elif self.curriculum_vx == "up_to":
+                vx = self._uniform([min(float(self.cfg.vx_mps[0]), self.vx_override), self.vx_override], n)
+            else:
+                vx = zero + self.vx_override
             vy = self._uniform(self.cfg.get("vy_mps", [0.0, 0.0]), n)
         angle, step = zero, torch.full((n,), -1, dtype=torch.long, device=self.device)
         if self.kind == "heading_turn":

@@ -2,17 +2,19 @@ mode: train
 device: cuda
 num_envs: 8192
 max_iterations: 3000
-time_budget_s: 360.0
+time_budget_s: 280.0
+env_compile: true
 seed: 0
 run_root: /work/main/runs
 init_from: null
-resume: false
+resume: true
 checkpoint: null
 out: null
 eval: {}
 bench:
   steps: 200
   train_iterations: 5
+  train_logger: none
 robot:
   name: viperx
   arm_locked: false
@@ -259,7 +261,7 @@ agent:
       init_std: 0.5
       std_range:
       - 1.0e-06
-      - 1000000.0
+      - 0.5
       std_type: scalar
       learn_std: true
   critic:

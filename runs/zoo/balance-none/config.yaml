@@ -2,17 +2,19 @@ mode: train
 device: cuda
 num_envs: 8192
 max_iterations: 3000
-time_budget_s: 360.0
+time_budget_s: 280.0
+env_compile: true
 seed: 0
 run_root: /work/main/runs
-init_from: runs/zoo/balance-none
-resume: false
+init_from: null
+resume: true
 checkpoint: null
 out: null
 eval: {}
 bench:
   steps: 200
   train_iterations: 5
+  train_logger: none
 robot:
   name: none
   arm_locked: false
@@ -157,7 +159,13 @@ stage:
   index: 1
   init_from: null
 curriculum:
-  name: none
+  name: impulse_scale
+  start: 0.1
+  max: 1.0
+  step: 0.02
+  signal: push_survival
+  promote_at: 0.8
+  demote_below: 0.5
 agent:
   num_steps_per_env: 24
   save_interval: 25
@@ -200,7 +208,7 @@ agent:
       init_std: 1.0
       std_range:
       - 1.0e-06
-      - 1000000.0
+      - 0.5
       std_type: scalar
       learn_std: true
   critic:

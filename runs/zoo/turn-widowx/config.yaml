@@ -2,17 +2,19 @@ mode: train
 device: cuda
 num_envs: 8192
 max_iterations: 3000
-time_budget_s: 360.0
+time_budget_s: 280.0
+env_compile: true
 seed: 0
 run_root: /work/main/runs
-init_from: runs/zoo/turn-widowx
-resume: false
+init_from: null
+resume: true
 checkpoint: null
 out: null
 eval: {}
 bench:
   steps: 200
   train_iterations: 5
+  train_logger: none
 robot:
   name: widowx
   arm_locked: false
@@ -282,7 +284,7 @@ agent:
       init_std: 1.0
       std_range:
       - 1.0e-06
-      - 1000000.0
+      - 0.8
       std_type: scalar
       learn_std: true
   critic:
