@@ -63,6 +63,27 @@ def test_reward_step_gate_holds_the_curriculum_while_a_reward_term_is_low():
         build_curriculum(OmegaConf.merge(cfg, {"gate": {"term": "lin_vel"}}))
 
 
+@pytest.mark.parametrize("floor, promoted", [(-1e9, 1), (1e9, 0)])
+def test_env_feeds_the_reward_term_means_to_the_gate(floor, promoted):
+    """One 3-step iteration of the turn stage-2 env with the threshold out of the way: the gate alone
+    decides, on the lin_vel mean the env computed, and that mean is the iteration's mean k·f."""
+    env = make_small_env("task=turn", "stage=2", "robot=none", "agent.num_steps_per_env=3", "curriculum.threshold=-1e9",
+                         f"curriculum.gate={{term:lin_vel,min_step_mean:{floor}}}")
+    seen, real = [], env.curriculum.on_iteration_end
+    env.curriculum.on_iteration_end = lambda r, stats=None: (seen.append(stats), real(r, stats))
+    try:
+        env.reset_all()
+        k = env.rewards.names.index("lin_vel")
+        total = 0.0
+        for _ in range(3):
+            env.step(torch.zeros(env.num_envs, env.num_actions))
+            total += float(env.rewards.last_values[:, k].sum())
+        assert env.curriculum.reward_step == promoted
+        assert seen[0]["reward_term_step_mean"]["lin_vel"] == pytest.approx(total / (3 * env.num_envs), rel=1e-5)
+    finally:
+        env.close()
+
+
 @pytest.mark.parametrize("mode", ["fixed", "up_to"])
 def test_curriculum_vx_fixed_gives_every_world_the_value_up_to_draws_below_it(mode):
     from tailwarp.tasks.commands import Commands
