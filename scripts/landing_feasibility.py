@@ -1,7 +1,7 @@
 """Can the robot land on its feet at all, by an open-loop joint plan? A search, independent of any policy.
 
     python scripts/landing_feasibility.py [--robot viperx] [--height 1.5] [--angle 105] [--worlds 256]
-        [--rounds 12] [--seed 0] [--out plan.json]
+        [--rounds 12] [--leg-std 0.5] [--seed 0] [--out plan.json]
 
 The aerial env of the robot (its training config: `conf/task/aerial.yaml`, `experiment=paper_aerial`),
 on the CPU, releases every world from the same drop. Each world follows one open-loop plan, in the
@@ -101,7 +101,8 @@ def rollout(env, plan: Plan, params: torch.Tensor, start: dict, horizon_s: float
         body.append(env.state.nonfoot_contact | ended)
     t_np = np.asarray(t_a)
     tilt_np, feet_np, body_np = (torch.stack(x).numpy() for x in (tilt, feet, body))
-    out = {"score": [], "tilt_td_deg": [], "feet_first": [], "clear_s": [], "landing": [], "landing_0_3s": []}
+    out = {"score": [], "tilt_td_deg": [], "feet_first": [], "clear_s": [], "landing": [], "landing_0_3s": [],
+           "ended_by_rule": ended.tolist()}
     for w in range(env.num_envs):
         k = M.touchdown_index(feet_np[:, w], body_np[:, w])
         if k is None:
@@ -126,7 +127,8 @@ def rollout(env, plan: Plan, params: torch.Tensor, start: dict, horizon_s: float
     return out
 
 
-def search(robot: str, height: float, angle: float, worlds: int, rounds: int, seed: int, log=print) -> dict:
+def search(robot: str, height: float, angle: float, worlds: int, rounds: int, seed: int, leg_std: float = 0.5,
+           log=print) -> dict:
     cfg = compose(robot, worlds)
     env = make_env(cfg, num_envs=worlds)
     try:
@@ -136,7 +138,7 @@ def search(robot: str, height: float, angle: float, worlds: int, rounds: int, se
         mean = torch.zeros(plan.size)
         mean[-2:] = torch.tensor([0.25, 0.45])
         std = torch.full((plan.size,), 4.0)  # arm: 1.2 rad of PD target at action scale 0.3
-        std[3 * n_arm:3 * n_arm + 2 * LEG_JOINTS] = 0.5  # legs: near nominal, or the leg torque rule ends the drop
+        std[3 * n_arm:3 * n_arm + 2 * LEG_JOINTS] = leg_std  # legs: near nominal, or the leg torque rule ends the drop
         std[-2:] = 0.2
         start = {"height_m": torch.full((worlds,), height), "angle_deg": torch.full((worlds,), angle)}
         horizon = math.sqrt(2 * height / 9.81) + 2.3  # touch-down, then the 2 s of the landing rule
@@ -150,8 +152,10 @@ def search(robot: str, height: float, angle: float, worlds: int, rounds: int, se
             i = int(elite[0])
             if best is None or res["score"][i] > best["score"]:
                 best = {k: v[i] for k, v in res.items()} | {"params": params[i].tolist(), "round": r}
+                best["ended_by_rule"] = bool(best["ended_by_rule"])
             log(f"[{robot} {height:g} m {angle:g}°] round {r + 1}/{rounds}: best score {float(score.max()):7.1f}  "
-                f"feet first {sum(res['feet_first'])}/{worlds}  landings {sum(res['landing'])} "
+                f"feet first {sum(res['feet_first'])}/{worlds}  ended by a leg rule {sum(res['ended_by_rule'])}  "
+                f"landings {sum(res['landing'])} "
                 f"(feet only for 0.3 s, tilt < 60°: {sum(res['landing_0_3s'])})  "
                 f"tilt at touch-down of the best {res['tilt_td_deg'][i] if res['tilt_td_deg'][i] is not None else float('nan'):.0f}°")
         return best
@@ -166,10 +170,11 @@ def main() -> None:
     ap.add_argument("--angle", type=float, default=105.0)
     ap.add_argument("--worlds", type=int, default=256)
     ap.add_argument("--rounds", type=int, default=12)
+    ap.add_argument("--leg-std", type=float, default=0.5, help="initial search std of the leg actions (x 0.3 rad)")
     ap.add_argument("--seed", type=int, default=0)
     ap.add_argument("--out", type=Path, default=None, help="write the best plan and its verdicts as JSON")
     args = ap.parse_args()
-    best = search(args.robot, args.height, args.angle, args.worlds, args.rounds, args.seed)
+    best = search(args.robot, args.height, args.angle, args.worlds, args.rounds, args.seed, args.leg_std)
     print(json.dumps({k: v for k, v in best.items() if k != "params"}))
     if args.out is not None:
         args.out.write_text(json.dumps(best, indent=1))

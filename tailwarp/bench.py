@@ -50,7 +50,7 @@ def step_breakdown(env, repeats: int) -> dict[str, float]:
     parts = {
         "physics": env.sim.step,
         "state_update": env.state.update,
-        "terminations": env.terminations.compute,
+        "terminations": lambda: env.terminations.compute(masks),
         "rewards": lambda: env.rewards.compute(masks),
         "observations": env.observations.compute,
         "reset_none": lambda: env._reset(torch.zeros(env.num_envs, dtype=torch.bool, device=dev)),

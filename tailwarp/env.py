@@ -114,7 +114,7 @@ class TailwarpEnv(VecEnv):
         self.joint_pos_hist = [self.q_des.clone(), self.q_des.clone()]
         self.observations = ObservationManager(self, task.observations.groups, task.observations.get("noise"), self.generator)
         self.rewards = RewardManager(self, task.rewards, self.sections.names)
-        self.terminations = TerminationManager(self, task.terminations)
+        self.terminations = TerminationManager(self, task.terminations, self.sections.names)
         self.curriculum = build_curriculum(cfg.curriculum)
         self.num_steps_per_env = int(cfg.agent.num_steps_per_env)
         self._apply_curriculum()
@@ -178,11 +178,12 @@ class TailwarpEnv(VecEnv):
 
         bad = self.sim.bad_worlds()
         self._worst_bad_step = torch.maximum(self._worst_bad_step, bad.sum())  # checked once per iteration
-        terminated, time_outs, penalty, fired = self.terminations.compute()
+        section_masks = self.sections.masks()
+        terminated, time_outs, penalty, fired = self.terminations.compute(section_masks)
         # a bad world's numbers are garbage: no reward, ended as a failure (not a time-out)
         terminated = terminated | bad
         time_outs = time_outs & ~bad
-        reward = self.rewards.compute(self.sections.masks()) + penalty
+        reward = self.rewards.compute(section_masks) + penalty
         reward = torch.where(bad, torch.zeros_like(reward), torch.nan_to_num(reward))
         dones = terminated | time_outs
 

@@ -130,34 +130,53 @@ class RewardManager:
 
 # ----------------------------------------------------------------------------- terminations
 class TerminationManager:
-    """Config (`task.terminations`): `name: {fn, params, penalty, time_out}`; null disables a rule.
+    """Config (`task.terminations`): `name: {fn, params, penalty, time_out, sections}`; null disables a rule.
 
     `penalty` (a negative number, or null) is added to the reward of the step on which the rule fires;
     that is how the aerial task's constraints-as-terminations carry "a large negative reward".
+    `sections` (a list of the task's section names, or null: all) limits where a rule applies: it fires
+    only in worlds that are in one of them at that step (aerial: the constraints in `air` only).
     """
 
-    def __init__(self, env, cfg):
+    def __init__(self, env, cfg, sections: list[str] | None = None):
         self.env = env
         self.rules = []
+        sections = list(sections or [])
+        only = []
         for name, spec in (cfg or {}).items():
             if spec is None:
                 continue
             fn = get_term("termination", spec.get("fn", name))
             self.rules.append((name, fn, _params(spec), float(spec.get("penalty") or 0.0), bool(spec.get("time_out", False))))
+            where = spec.get("sections")
+            if where is not None:
+                unknown = sorted(set(where) - set(sections))
+                if unknown:
+                    raise TermConfigError(f"task.terminations.{name}.sections names {unknown}; "
+                                          f"this task's sections are {sections}")
+            only.append([1.0 if where is None or s in where else 0.0 for s in sections])
         if sum(r[4] for r in self.rules) > 1:
             raise TermConfigError("task.terminations: at most one rule may be the time-out")
         self.names = [r[0] for r in self.rules]
         dev = env.device
         self.penalties = torch.tensor([r[3] for r in self.rules], device=dev)
         self.is_timeout = torch.tensor([r[4] for r in self.rules], dtype=torch.bool, device=dev)
+        # [S, R]: 1 where rule r applies in section s; None when every rule applies everywhere
+        self.section_rules = (torch.tensor(only, device=dev).reshape(len(self.rules), len(sections)).T.contiguous()
+                              if sections and any(0.0 in row for row in only) else None)
 
-    def compute(self) -> tuple[torch.Tensor, torch.Tensor, torch.Tensor, torch.Tensor]:
-        """→ `(terminated [N], time_outs [N], penalty [N], fired [N, R])`; time-outs only where no failure fired."""
+    def compute(self, section_masks: torch.Tensor | None = None) -> tuple[torch.Tensor, torch.Tensor, torch.Tensor, torch.Tensor]:
+        """`section_masks [N, S]` (needed when a rule names `sections`) → `(terminated [N], time_outs [N],
+        penalty [N], fired [N, R])`; time-outs only where no failure fired."""
         n = self.env.num_envs
         if not self.rules:
             z = torch.zeros(n, dtype=torch.bool, device=self.env.device)
             return z, z, torch.zeros(n, device=self.env.device), z[:, None]
         fired = torch.stack([fn(self.env, **p) for _, fn, p, _, _ in self.rules], dim=1)
+        if self.section_rules is not None:
+            if section_masks is None:
+                raise ValueError("TerminationManager.compute: a rule names `sections`; pass the section masks")
+            fired = fired & ((section_masks @ self.section_rules) > 0.5)
         failed = (fired & ~self.is_timeout).any(dim=1)
         time_outs = (fired & self.is_timeout).any(dim=1) & ~failed
         penalty = (fired.float() * self.penalties).sum(dim=1)

@@ -288,6 +288,28 @@ def test_aerial_sections_follow_trunk_height():
         env.close()
 
 
+@pytest.mark.parametrize("where, survives", [("null", False), ("[air]", True)])
+def test_aerial_leg_torque_rule_on_the_ground_ends_every_touch_down(where, survives):
+    """Dropped upright from 0.35 m (feet ~6 cm above the floor), legs at their nominal targets: the
+    touch-down alone drives the legs' ||tau||^2 above the torque rule's 180, so with the rule on the
+    ground too (sections null) no drop survives it; with the rule in the air only (the default) it does."""
+    env = make_small_env("task=aerial", "robot=none", f"task.terminations.torque.sections={where}",
+                         "task.start.joint_noise_rad=0.0")
+    try:
+        assert env.cfg.task.terminations.torque.sections == (None if where == "null" else ["air"])
+        env.reset_all(start={"height_m": torch.full((4,), 0.35), "angle_deg": torch.zeros(4)})
+        k = env.terminations.names.index("torque")
+        fired, peak = torch.zeros(4, dtype=torch.bool), torch.zeros(4)
+        for _ in range(20):
+            _, _, _, extras = env.step(torch.zeros(4, env.num_actions))
+            fired |= extras["termination"]["torque"]
+            peak = torch.maximum(peak, env.state.torque[:, env.leg_ids].pow(2).sum(dim=1))
+        assert float(peak.min()) > 180.0  # the landing itself exceeds the limit
+        assert bool(fired.any()) != survives and k >= 0
+    finally:
+        env.close()
+
+
 @pytest.mark.parametrize("task, stage", [("turn", 1), ("turn", 2), ("aerial", 1), ("balance", 1)])
 def test_short_training_of_each_task_logs_every_term(task, stage, tmp_path):
     from rsl_rl.runners import OnPolicyRunner

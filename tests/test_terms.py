@@ -178,6 +178,23 @@ def test_nonfoot_contact_rule_and_manager_penalty_and_time_outs():
     assert penalty.tolist() == [0.0, -20.0, 0.0]
 
 
+def test_termination_rule_limited_to_sections_fires_only_there():
+    env = fake_env(n=3)
+    env.state.nonfoot_contact[:] = True
+    cfg = OmegaConf.create({"anywhere": {"fn": "nonfoot_ground_contact", "penalty": -1.0},
+                            "in_air": {"fn": "nonfoot_ground_contact", "penalty": -20.0, "sections": ["air"]}})
+    mgr = TerminationManager(env, cfg, ["air", "ground"])
+    masks = torch.tensor([[1.0, 0.0], [0.0, 1.0], [1.0, 0.0]])  # worlds 0 and 2 in the air
+    _, _, penalty, fired = mgr.compute(masks)
+    assert fired[:, 0].tolist() == [True, True, True] and fired[:, 1].tolist() == [True, False, True]
+    assert penalty.tolist() == [-21.0, -1.0, -21.0]
+    with pytest.raises(ValueError, match="pass the section masks"):
+        mgr.compute()
+    with pytest.raises(TermConfigError, match=r"in_air.sections names \['airr'\]; this task's sections are \['air', 'ground'\]"):
+        TerminationManager(env, OmegaConf.create({"in_air": {"fn": "nonfoot_ground_contact", "sections": ["airr"]}}),
+                           ["air", "ground"])
+
+
 def test_observation_terms_shapes_and_frames():
     env = fake_env(n=2)
     env.joint_pos_hist = [torch.ones(2, 18), 2 * torch.ones(2, 18)]

@@ -45,10 +45,15 @@ terminations:                   # penalty: the paper's "high negative reward" ha
   time_out: {fn: episode_time_out, time_out: true}
   body_contact: {fn: nonfoot_ground_contact, penalty: -20.0}
   # r_s > −2·k_s etc. cannot hold as written (r ≤ 0); read as ‖·‖² > c (see terminations.constraint_exceeds)
-  smoothness: {fn: constraint_exceeds, penalty: -20.0, params: {term: action_smoothness, limit: 2.0}}
+  # sections: [air] (our reading, session 4): the three constraint rules apply in the air section only
+  # (p_z > 0.4 m). Applied on the ground too (sections: null, the literal list), no landing can survive:
+  # dropped upright with the legs at their nominal targets, the legs' ‖τ‖² at touch-down reaches 239 / 370
+  # (none / ViperX) from 0.35 m and 2274 / 2659 from 1.5 m, against the limit 180 (docs/tasks.md).
+  # The paper's reason for them is the air phase ("forfeit the reward in the air").
+  smoothness: {fn: constraint_exceeds, penalty: -20.0, sections: [air], params: {term: action_smoothness, limit: 2.0}}
   # torque: legs only (our choice): ‖τ‖² > 180 over all joints would forbid the ViperX arm more than
   # ~9.5 N·m per joint and with it the reorientation the paper reports; params.joints: all is the literal reading
-  torque: {fn: constraint_exceeds, penalty: -20.0, params: {term: torque_sq, limit: 180.0, params: {joints: legs}}}
-  joint_position: {fn: constraint_exceeds, penalty: -20.0, params: {term: joint_pos_deviation, limit: 5.0, params: {joints: legs}}}
+  torque: {fn: constraint_exceeds, penalty: -20.0, sections: [air], params: {term: torque_sq, limit: 180.0, params: {joints: legs}}}
+  joint_position: {fn: constraint_exceeds, penalty: -20.0, sections: [air], params: {term: joint_pos_deviation, limit: 5.0, params: {joints: legs}}}
 stages:
   "1": {}
