@@ -31,12 +31,15 @@ test: install
 	$(PY) -m pytest -q
 
 # `make demo`: the shipped policies (runs/zoo/) on the CPU: the aerial experiment of the paper for the
-# three robots (metrics, CSV, figure) and a video of the ViperX drop, into runs/demo/. About 2 minutes.
+# three robots (metrics, CSV, figure), the balance experiment with and without the arm (survival map),
+# and a video of the ViperX drop, into runs/demo/. About 3 minutes on 2 cores.
 demo: install
 	$(PY) -m tailwarp mode=eval task=aerial device=cpu \
 	  'checkpoint=[runs/zoo/aerial-none,runs/zoo/aerial-widowx,runs/zoo/aerial-viperx]' out=runs/demo/aerial
+	$(PY) -m tailwarp mode=eval task=balance device=cpu \
+	  'checkpoint=[runs/zoo/balance-none,runs/zoo/balance-widowx]' out=runs/demo/balance
 	$(PY) -m tailwarp mode=play task=aerial robot=viperx device=cpu out=runs/demo/play
-	@echo "figures, metrics and video: runs/demo/ (results.md, aerial_rotation.png, play/aerial_viperx.mp4)"
+	@echo "figures, metrics and video: runs/demo/ (aerial/ and balance/: results.md and figures; play/aerial_viperx.mp4)"
 
 # `make zoo-eval`: every evaluation behind README "Results" again, from runs/zoo/ (CPU, ~7 minutes on 2 cores).
 zoo-eval: install
