@@ -41,16 +41,10 @@ SMOOTH = 2.0    # the smoothness rule's limit on ||dq_des||^2 per control step (
 
 
 def compose(robot: str, worlds: int):
-    from hydra import compose as hydra_compose
-    from hydra import initialize_config_dir
-
-    import tailwarp.config  # noqa: F401  (registers the schema)
     from tailwarp.config import normalize_overrides
+    from tailwarp.runner import _compose
 
-    conf = Path(__file__).resolve().parents[1] / "conf"
-    overrides = ["experiment=paper_aerial", f"robot={robot}", "device=cpu", f"num_envs={worlds}"]
-    with initialize_config_dir(config_dir=str(conf), version_base="1.3"):
-        cfg = hydra_compose("config", overrides=normalize_overrides(overrides))
+    cfg = _compose(normalize_overrides(["experiment=paper_aerial", f"robot={robot}", "device=cpu", f"num_envs={worlds}"]))
     cfg.task.terminations.body_contact = None
     cfg.task.terminations.smoothness = None  # the plans obey it by construction (the ramp below)
     cfg.task.start.joint_noise_rad = 0.0
