@@ -4,13 +4,16 @@
 # figure docs/figures/results-vs-paper.png (scripts/plot_results.py).
 #   bash scripts/eval_zoo.sh            (make zoo-eval; 6.5 minutes on 2 cores)
 #   DRY_RUN=1 bash scripts/eval_zoo.sh  prints the commands only
+#   ZOO=/tmp/zoo_new FIGURE=/tmp/zoo_new/results.png bash scripts/eval_zoo.sh  evaluates candidates
+#   before they replace runs/zoo (FIGURE defaults to docs/figures/results-vs-paper.png)
 # JOBS (default 2) evaluations run side by side; each writes its own folder. Logs: $LOGS (default
 # runs/.eval-logs, ignored by git), one file per evaluation. PY: the python (default .venv/bin/python).
 set -u
 PY=${PY:-.venv/bin/python}
 JOBS=${JOBS:-2}
 LOGS=${LOGS:-runs/.eval-logs}
-Z=runs/zoo
+Z=${ZOO:-runs/zoo}
+FIGURE=${FIGURE:-docs/figures/results-vs-paper.png}
 C=$Z/compare
 E="$PY -m tailwarp mode=eval device=cpu"
 T2="[2.5,3.0]"
@@ -54,7 +57,7 @@ while [ "$running" -gt 0 ]; do
   running=$((running - 1))
 done
 if [ "$status" -eq 0 ]; then
-  "$PY" scripts/plot_results.py || status=1  # docs/figures/results-vs-paper.png from the comparisons
-  [ "$status" -eq 0 ] && echo "[eval_zoo] done: runs/zoo/*/eval, runs/zoo/compare/*, docs/figures/results-vs-paper.png"
+  "$PY" scripts/plot_results.py --compare "$C" --out "$FIGURE" || status=1  # docs/figures/results-vs-paper.png from the comparisons
+  [ "$status" -eq 0 ] && echo "[eval_zoo] done: $Z/*/eval, $C/*, $FIGURE"
 fi
 exit "$status"

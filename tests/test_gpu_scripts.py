@@ -60,3 +60,16 @@ def test_train_round_unpacks_resumes_and_packs(tmp_path):
     assert "time_budget_s=60" in aerial and "agent.a=1 agent.c=[1e-6,0.5] agent.b=2 c.g={term:x,min:0.8}" in aerial and "num_envs=64" in aerial
     out = sorted(p.name for p in (tmp_path / "out").iterdir())
     assert out == ["logs.tgz", "run-turn-none-stage2.tgz"]  # the stub trained nothing new for aerial
+
+
+def test_train_round_refuses_a_job_split_by_brace_expansion(tmp_path):
+    # unquoted, bash turns 'turn:none:2:10:c.g={term:x,min:0.8}' into two jobs for one run folder
+    split = subprocess.run(["bash", "-c", "printf '%s\\n' turn:none:2:10:c.g={term:x,min:0.8}"], capture_output=True,
+                           text=True).stdout.split()
+    assert len(split) == 2
+    env = {**os.environ, "OUT": str(tmp_path / "out"), "RUN_ROOT": str(tmp_path / "runs")}
+    res = subprocess.run(["bash", str(REPO / "scripts/gpu/train_round.sh"), *split], cwd=REPO, env=env,
+                         capture_output=True, text=True)
+    assert res.returncode == 2
+    assert "two jobs for turn/none/stage2" in res.stderr and "Quote" in res.stderr
+    assert not (tmp_path / "runs").exists()  # nothing launched

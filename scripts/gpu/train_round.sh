@@ -3,7 +3,7 @@
 # On the GPU machine, after `. .devkit/b/env.sh`:
 #   BUDGET=480 NUM_ENVS=4096 bash scripts/gpu/train_round.sh task:robot:stage:iterations[:override,override] ...
 # (a list or dict value keeps its commas: turn:widowx:2:3000:agent.actor.distribution_cfg.std_range=[1e-6,1.0],env_compile=true,
-#  curriculum.gate={term:lin_vel,min_step_mean:0.8})
+#  'curriculum.gate={term:lin_vel,min_step_mean:0.8}'; quote a job holding {...}, or bash splits it)
 # Every run stops at its max_iterations or after BUDGET seconds of training (time_budget_s: a clean stop
 # at an iteration boundary, checkpoint saved, run marked "paused"), and is resumed in place by the next
 # round; `timeout` (BUDGET + STARTUP s, default 90; allow ~150 on a fresh machine where the runs compile
@@ -12,6 +12,19 @@
 # (7 runs x 31 k = one run's 216 k env steps/s at 4096 worlds), so prefer one run with more worlds.
 set -u
 BUDGET=${BUDGET:-480}; NUM_ENVS=${NUM_ENVS:-4096}; RUN_ROOT=${RUN_ROOT:-runs}; STARTUP=${STARTUP:-90}
+# Two jobs for one run folder would train it twice at once. It is also what an unquoted dict value does:
+# bash's brace expansion turns 'turn:none:2:9:c.g={a:1,b:2}' into two jobs, '...c.g=a:1' and '...c.g=b:2'
+# (session 5 lost both turn runs of a round to it). Quote every job that holds {...}.
+seen=" "
+for job in "$@"; do
+  IFS=: read -r task robot stage _ <<< "$job"
+  key="$task/$robot/stage$stage"
+  case "$seen" in *" $key "*)
+    echo "[round] error: two jobs for $key. Quote a job holding {...}: bash's brace expansion splits it into one job per item." >&2
+    exit 2;;
+  esac
+  seen="$seen$key "
+done
 mkdir -p "$OUT/logs"
 # UNPACK=DIR: first unpack DIR/run-*.tgz (what an earlier round packed) into RUN_ROOT, to resume on a fresh
 # machine. Carry DIR with `.devkit/b/env.sh` alone once the kit is installed (docs/training.md).
