@@ -2,17 +2,19 @@ mode: train
 device: cuda
 num_envs: 8192
 max_iterations: 3000
-time_budget_s: 360.0
+time_budget_s: 450.0
+env_compile: true
 seed: 0
 run_root: /work/main/runs
 init_from: null
-resume: false
+resume: true
 checkpoint: null
 out: null
 eval: {}
 bench:
   steps: 200
   train_iterations: 5
+  train_logger: none
 robot:
   name: none
   arm_locked: false
@@ -143,12 +145,16 @@ task:
     smoothness:
       fn: constraint_exceeds
       penalty: -20.0
+      sections:
+      - air
       params:
         term: action_smoothness
         limit: 2.0
     torque:
       fn: constraint_exceeds
       penalty: -20.0
+      sections:
+      - air
       params:
         term: torque_sq
         limit: 180.0
@@ -157,6 +163,8 @@ task:
     joint_position:
       fn: constraint_exceeds
       penalty: -20.0
+      sections:
+      - air
       params:
         term: joint_pos_deviation
         limit: 5.0
@@ -211,7 +219,7 @@ agent:
       init_std: 0.5
       std_range:
       - 1.0e-06
-      - 1000000.0
+      - 0.5
       std_type: scalar
       learn_std: true
   critic:

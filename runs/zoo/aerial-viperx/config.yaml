@@ -2,7 +2,7 @@ mode: train
 device: cuda
 num_envs: 8192
 max_iterations: 3000
-time_budget_s: 280.0
+time_budget_s: 450.0
 env_compile: true
 seed: 0
 run_root: /work/main/runs
@@ -193,12 +193,16 @@ task:
     smoothness:
       fn: constraint_exceeds
       penalty: -20.0
+      sections:
+      - air
       params:
         term: action_smoothness
         limit: 2.0
     torque:
       fn: constraint_exceeds
       penalty: -20.0
+      sections:
+      - air
       params:
         term: torque_sq
         limit: 180.0
@@ -207,6 +211,8 @@ task:
     joint_position:
       fn: constraint_exceeds
       penalty: -20.0
+      sections:
+      - air
       params:
         term: joint_pos_deviation
         limit: 5.0

@@ -2,7 +2,7 @@ mode: train
 device: cuda
 num_envs: 8192
 max_iterations: 3000
-time_budget_s: 280.0
+time_budget_s: 450.0
 env_compile: true
 seed: 0
 run_root: /work/main/runs
@@ -164,7 +164,7 @@ curriculum:
   max: 1.0
   step: 0.02
   signal: push_survival
-  promote_at: 0.8
+  promote_at: 0.7
   demote_below: 0.5
 agent:
   num_steps_per_env: 24
