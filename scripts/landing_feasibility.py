@@ -1,7 +1,7 @@
 """Can the robot land on its feet at all, by an open-loop joint plan? A search, independent of any policy.
 
     python scripts/landing_feasibility.py [--robot viperx] [--height 1.5] [--angle 105] [--worlds 256]
-        [--rounds 12] [--leg-std 0.5] [--seed 0] [--out plan.json]
+        [--rounds 12] [--leg-std 0.5] [--seed 0] [--out plan.json] [--leg-rules on|off] [--set KEY=VALUE ...]
 
 The aerial env of the robot (its training config: `conf/task/aerial.yaml`, `experiment=paper_aerial`),
 on the CPU, releases every world from the same drop. Each world follows one open-loop plan, in the
@@ -17,6 +17,10 @@ and the best plans are then judged by the evaluation's landing rule (tailwarp.ev
 only the feet touch for 2 s after touch-down and the body then stands within 30° of upright). Open
 loop cannot balance after the touch-down, so it prints the relaxed counts too (feet only for 0.3 s).
 A plan that lands shows the physics allow it; none found is no proof that none exists.
+
+What-ifs: `--leg-rules off` drops the leg torque and joint-position rules too (only the physics
+limits the legs), and `--set KEY=VALUE` (repeatable) overrides the composed config like the command
+line, e.g. `--set robot.legs.torque_limit.knee=52` (twice the hardware clamp).
 """
 
 from __future__ import annotations
@@ -40,13 +44,17 @@ CLEAR_S = 0.5   # feet-only time after touch-down that earns the full score
 SMOOTH = 2.0    # the smoothness rule's limit on ||dq_des||^2 per control step (conf/task/aerial.yaml)
 
 
-def compose(robot: str, worlds: int):
+def compose(robot: str, worlds: int, leg_rules: bool = True, overrides: tuple[str, ...] = ()):
     from tailwarp.config import normalize_overrides
     from tailwarp.runner import _compose
 
-    cfg = _compose(normalize_overrides(["experiment=paper_aerial", f"robot={robot}", "device=cpu", f"num_envs={worlds}"]))
+    cfg = _compose(normalize_overrides(["experiment=paper_aerial", f"robot={robot}", "device=cpu", f"num_envs={worlds}",
+                                        *overrides]))
     cfg.task.terminations.body_contact = None
     cfg.task.terminations.smoothness = None  # the plans obey it by construction (the ramp below)
+    if not leg_rules:
+        cfg.task.terminations.torque = None
+        cfg.task.terminations.joint_position = None
     cfg.task.start.joint_noise_rad = 0.0
     return cfg
 
@@ -122,8 +130,8 @@ def rollout(env, plan: Plan, params: torch.Tensor, start: dict, horizon_s: float
 
 
 def search(robot: str, height: float, angle: float, worlds: int, rounds: int, seed: int, leg_std: float = 0.5,
-           log=print) -> dict:
-    cfg = compose(robot, worlds)
+           log=print, leg_rules: bool = True, overrides: tuple[str, ...] = ()) -> dict:
+    cfg = compose(robot, worlds, leg_rules, overrides)
     env = make_env(cfg, num_envs=worlds)
     try:
         n_arm = env.num_actions - len(env.leg_ids)
@@ -167,8 +175,13 @@ def main() -> None:
     ap.add_argument("--leg-std", type=float, default=0.5, help="initial search std of the leg actions (x 0.3 rad)")
     ap.add_argument("--seed", type=int, default=0)
     ap.add_argument("--out", type=Path, default=None, help="write the best plan and its verdicts as JSON")
+    ap.add_argument("--leg-rules", choices=["on", "off"], default="on",
+                    help="off: no leg torque or joint-position rule (a what-if: only the physics limits the legs)")
+    ap.add_argument("--set", action="append", default=[], metavar="KEY=VALUE",
+                    help="a config override, as on the command line (repeatable)")
     args = ap.parse_args()
-    best = search(args.robot, args.height, args.angle, args.worlds, args.rounds, args.seed, args.leg_std)
+    best = search(args.robot, args.height, args.angle, args.worlds, args.rounds, args.seed, args.leg_std,
+                  leg_rules=args.leg_rules == "on", overrides=tuple(args.set))
     print(json.dumps({k: v for k, v in best.items() if k != "params"}))
     if args.out is not None:
         args.out.write_text(json.dumps(best, indent=1))

@@ -40,3 +40,12 @@ def test_rollout_upright_drop_lands_on_the_feet_upside_down_does_not():
     assert res["feet_first"] == [True, False]
     assert res["tilt_td_deg"][0] == pytest.approx(0.0, abs=5.0) and res["tilt_td_deg"][1] > 150.0
     assert res["score"][0] > 100.0 > res["score"][1]
+
+
+def test_compose_what_ifs_drop_the_leg_rules_and_apply_overrides():
+    on = lf.compose("none", 2)
+    assert on.task.terminations.torque is not None and on.task.terminations.joint_position is not None
+    off = lf.compose("none", 2, leg_rules=False, overrides=("robot.legs.torque_limit.knee=52.0",))
+    assert off.task.terminations.torque is None and off.task.terminations.joint_position is None
+    assert off.robot.legs.torque_limit.knee == 52.0 and on.robot.legs.torque_limit.knee == 26.0
+    assert off.task.terminations.time_out is not None  # the episode still ends
