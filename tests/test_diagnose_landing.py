@@ -31,5 +31,8 @@ def test_landing_diagnosis_agrees_with_the_evaluation_and_the_what_if_holds_the_
         assert r["nonfoot_at_s"] is not None and r["nonfoot_bodies"]
         assert r["landing"] <= r["landing_arm_may_touch"]  # allowing arm contacts can only help
     held = dl.run(ZOO, 0.25, settings)
-    # holding the arm where the policy swung it keeps more of the rotation at touch-down
-    assert all(h["tilt_at_feet_deg"] < r["tilt_at_feet_deg"] for h, r in zip(held, rows))
+    # the what-if changes every drop; where the policy touches down most tilted (session 5's ViperX:
+    # 76° at 120°, but 2° at 90°), holding the arm where the policy swung it keeps more of the rotation
+    assert all(abs(h["tilt_at_feet_deg"] - r["tilt_at_feet_deg"]) > 0.1 for h, r in zip(held, rows))
+    worst = max(range(len(rows)), key=lambda i: rows[i]["tilt_at_feet_deg"])
+    assert held[worst]["tilt_at_feet_deg"] < rows[worst]["tilt_at_feet_deg"]

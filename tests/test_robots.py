@@ -166,6 +166,20 @@ def test_arm_dynamics_errors_name_the_setting(sim_cfg):
         build_robot(cfg, sim_cfg)
 
 
+def test_shank_collision_end_sets_the_capsule_and_is_checked(sim_cfg):
+    """`robot.legs.shank_collision_end_m`: each shank capsule runs from the knee to that depth;
+    null keeps the MJCF's (0.155 m, what policies trained before session 5 record by omission)."""
+    half = lambda r: [float(r.mjm.geom(f"{leg}_shank").size[1]) for leg in ("FR", "FL", "HR", "HL")]  # noqa: E731
+    cfg = load_robot_cfg("none")
+    assert cfg.legs.shank_collision_end_m == 0.115
+    np.testing.assert_allclose(half(build_robot(cfg, sim_cfg)), 0.115 / 2)
+    cfg.legs.shank_collision_end_m = None
+    np.testing.assert_allclose(half(build_robot(cfg, sim_cfg)), 0.155 / 2)
+    cfg.legs.shank_collision_end_m = 0.18  # below the foot sphere's centre (0.175)
+    with pytest.raises(RobotConfigError, match=r"shank_collision_end_m = 0.18 must lie in \(0, 0.175\)"):
+        build_robot(cfg, sim_cfg)
+
+
 # ----------------------------------------------------------------------------- mass and inertia
 
 

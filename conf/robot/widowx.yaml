@@ -14,6 +14,12 @@ legs:                                     # per joint type, applied to FR, FL, H
   armature: {hip_abad: 0.002268, hip: 0.002268, knee: 0.005484}  # kg m^2, reflected rotor inertia 63e-6 N^2 (§A4, §A9)
   damping: 0.01                                           # N m s/rad, MIT _jointDamping (§A4, §A9)
   frictionloss: 0.2                                       # N m, MIT _jointDryFriction (§A4, §A9)
+  # m below the knee where each shank's collision capsule (radius 0.011) ends; the MJCF's 0.155 stops 9 mm
+  # from the foot sphere's surface (centre 0.175, radius 0.02). Ours (session 5): on MuJoCo's soft floor a foot
+  # sinks up to 3.6 cm at a 1.5 m touch-down, so with 0.155 the shank met the floor at every hard landing and the
+  # paper's body-contact rule ended it (an open-loop search: best 0.06 s on the feet alone; with 0.115: 0.64 s,
+  # docs/robots.md). null: the MJCF's capsule. Policies trained before session 5 record none: they keep 0.155.
+  shank_collision_end_m: 0.115
 arm:
   mjcf: robots/widowx250s/widowx250s.xml  # attached with MjSpec.attach at the trunk site arm_mount, names prefixed arm_
   # Arm mass: the paper's 2.35 kg, not the maker's CAD 2.134879 kg (URDF link sum less dummy frames, §B1/§B4).

@@ -289,6 +289,21 @@ def _check_robot_cfg(robot_cfg: Any) -> tuple[dict, str]:
     return rc, name
 
 
+def _set_shank_collision_end(spec: mujoco.MjSpec, end_m: float, robot: str) -> None:
+    """Each shank's collision capsule runs from the knee to `end_m` below it (the MJCF: 0.155 m).
+
+    It must end above the foot sphere's centre; the foot sphere stays as it is."""
+    for leg in LEGS:
+        shank, foot = spec.geom(f"{leg}_shank"), spec.geom(f"{leg}_foot")
+        if shank is None or foot is None:
+            raise RobotConfigError(f"robot {robot!r}: legs.shank_collision_end_m needs geoms {leg}_shank and {leg}_foot in the MJCF")
+        foot_depth = -float(foot.pos[2])
+        if not 0.0 < end_m < foot_depth:
+            raise RobotConfigError(f"robot {robot!r}: legs.shank_collision_end_m = {end_m} must lie in (0, {foot_depth}) m "
+                                   f"(the foot sphere's centre is {foot_depth} m below the knee)")
+        shank.fromto = [0.0, 0.0, 0.0, 0.0, 0.0, -end_m]
+
+
 def build_spec(robot_cfg: Any, sim_cfg: Any) -> tuple[mujoco.MjSpec, dict]:
     """The assembled, uncompiled spec and the per-joint parameters (actuator order)."""
     rc, name = _check_robot_cfg(robot_cfg)
@@ -296,6 +311,9 @@ def build_spec(robot_cfg: Any, sim_cfg: Any) -> tuple[mujoco.MjSpec, dict]:
     decimation(sim)
     spec = _mjcf(_get(rc, "mjcf", f"robot {name!r}"), name, "base")
     spec.modelname = f"minicheetah_{name}"
+    shank_end = (rc.get("legs") or {}).get("shank_collision_end_m")
+    if shank_end is not None:
+        _set_shank_collision_end(spec, float(shank_end), name)
     _apply_sim_options(spec, sim)
     _add_floor(spec, float(_get(sim, "floor_friction", "sim")), sim.get("floor_solref") or (0.02, 1.0))
 
