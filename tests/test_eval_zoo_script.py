@@ -27,3 +27,19 @@ def test_eval_zoo_covers_every_shipped_evaluation():
         assert all((REPO / c / "policy.pt").is_file() for c in ckpts), ln
         if "task=turn" in ln:
             assert "stage=2" in ln  # the shipped turn policies are of stage 2 (their manifests)
+
+
+def test_eval_zoo_evaluates_a_candidate_zoo_elsewhere(tmp_path):
+    """ZOO=DIR: every evaluation reads and writes under DIR, none under runs/zoo (candidates first)."""
+    cand = tmp_path / "zoo_new"
+    src = ZOO / "aerial-none"
+    (cand / "aerial-none").mkdir(parents=True)
+    for name in ("manifest.json", "config.yaml"):
+        (cand / "aerial-none" / name).write_bytes((src / name).read_bytes())
+    env = {**os.environ, "DRY_RUN": "1", "PY": sys.executable, "ZOO": str(cand)}
+    res = subprocess.run(["bash", "scripts/eval_zoo.sh"], cwd=REPO, env=env, capture_output=True, text=True)
+    assert res.returncode == 0, res.stderr
+    lines = res.stdout.splitlines()
+    assert lines and not any("runs/zoo" in ln for ln in lines)
+    assert f"checkpoint={cand}/aerial-none out={cand}/aerial-none/eval" in res.stdout
+    assert f"out={cand}/compare/aerial" in res.stdout
