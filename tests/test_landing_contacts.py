@@ -8,23 +8,24 @@ With `robot.legs.shank_collision_end_m: 0.115` (the default now) only the feet t
 
 from __future__ import annotations
 
+import importlib.util
+from pathlib import Path
+
 import torch
 
-from tailwarp.config import normalize_overrides
-from tailwarp.env import make_env
-from tailwarp.runner import _compose
+REPO = Path(__file__).resolve().parents[1]
+_spec = importlib.util.spec_from_file_location("landing_feasibility", REPO / "scripts" / "landing_feasibility.py")
+lf = importlib.util.module_from_spec(_spec)
+_spec.loader.exec_module(lf)
 
 KNEE = [3 * leg + 2 for leg in range(4)]  # leg actions: (abad, hip, knee) per leg
 
 
 def _shank_contact_at_touchdown(shank_end: str) -> tuple[bool, bool]:
     """(non-foot contact within 3 control steps of the first foot contact, feet touched at all)."""
-    cfg = _compose(normalize_overrides(["task=aerial", "robot=none", "device=cpu", "num_envs=1",
-                                        f"robot.legs.shank_collision_end_m={shank_end}"]))
-    for rule in ("body_contact", "smoothness", "torque", "joint_position"):
-        cfg.task.terminations[rule] = None  # watch the contacts; nothing ends the drop
-    cfg.task.start.joint_noise_rad = 0.0
-    env = make_env(cfg, num_envs=1)
+    # the aerial training config with every rule off (watch the contacts; nothing ends the drop)
+    cfg = lf.compose("none", 1, leg_rules=False, overrides=(f"robot.legs.shank_collision_end_m={shank_end}",))
+    env = lf.make_env(cfg, num_envs=1)
     try:
         env.reset_all(start={"height_m": torch.tensor([1.5]), "angle_deg": torch.tensor([0.0])})
         action = torch.zeros(1, env.num_actions)
