@@ -216,6 +216,7 @@ class TailwarpEnv(VecEnv):
         self.q_des.copy_(torch.where(mask[:, None], nominal, self.q_des))
         self.q_des_prev.copy_(torch.where(mask[:, None], nominal, self.q_des_prev))
         self.feet.reset(mask)
+        self.sections.reset(mask)
         self.commands.resample(mask, yaw)
         self.commands.update(self.episode_length_buf)
         if self.events is not None:

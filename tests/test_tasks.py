@@ -333,3 +333,45 @@ def test_short_training_of_each_task_logs_every_term(task, stage, tmp_path):
         assert expected_terms in env.rewards.names
     finally:
         env.close()
+
+
+def _turn_sections(turn_ends_deg, n=3):
+    from types import SimpleNamespace
+
+    from tailwarp.tasks.sections import Sections
+
+    env = SimpleNamespace(
+        num_envs=n, device=torch.device("cpu"),
+        commands=SimpleNamespace(turned=torch.zeros(n, dtype=torch.bool), heading=torch.zeros(n)),
+        state=SimpleNamespace(base_yaw=torch.zeros(n)),
+    )
+    cfg = OmegaConf.create({"kind": "turn_command", "turn_ends_deg": turn_ends_deg})
+    return Sections(cfg, env), env
+
+
+def test_turn_section_ends_once_the_heading_is_reached_and_stays_ended():
+    sections, env = _turn_sections(10.0)
+    env.commands.turned[:] = True
+    env.commands.heading[:] = math.radians(135.0)
+    env.state.base_yaw[:] = torch.tensor([0.0, math.radians(130.0), math.radians(-170.0)])  # -170° is 55° off
+    assert sections.masks()[:, 1].tolist() == [1.0, 0.0, 1.0]
+    assert sections.masks()[:, 1].tolist() == [1.0, 0.0, 1.0]  # the same step again: the same masks
+    env.state.base_yaw[:] = math.radians(100.0)  # world 1 wobbles 35° off again: still `run`
+    assert sections.masks()[:, 1].tolist() == [1.0, 0.0, 1.0]
+    sections.reset(torch.tensor([False, True, False]))  # world 1's episode ends; its next turn
+    env.state.base_yaw[1] = 0.0                             # command opens a fresh turn section
+    assert sections.masks()[:, 1].tolist() == [1.0, 1.0, 1.0]
+
+
+def test_turn_section_without_an_end_lasts_while_turned():
+    sections, env = _turn_sections(None)
+    env.commands.turned[:] = torch.tensor([True, True, False])
+    env.commands.heading[:] = 1.0
+    env.state.base_yaw[:] = 1.0  # heading reached: the open section does not care
+    assert sections.masks()[:, 1].tolist() == [1.0, 1.0, 0.0]
+
+
+@pytest.mark.parametrize("bad", [0.0, -5.0, 180.0])
+def test_turn_ends_deg_out_of_range_is_refused(bad):
+    with pytest.raises(ValueError, match="turn_ends_deg"):
+        _turn_sections(bad)

@@ -26,7 +26,10 @@ commands:
   run_s: 1.5                    # run-up before the turn window opens (our choice: time to reach speed)
   turn_window_steps: 1          # set by the reward-step curriculum: "command range" in control steps
 start: {kind: stand, clearance_m: 0.0, yaw_deg: [-180.0, 180.0], joint_noise_rad: 0.05}
-sections: {kind: turn_command}  # run / turn sections (Table II columns)
+# run / turn sections (Table II columns). turn_ends_deg (ours; the paper does not say when its turning
+# section ends): the turn section ends once the heading is within this many degrees of the command
+# (latched). null: it lasts to the episode's end (sessions 1-5), where r_w paid for yaw wobble.
+sections: {kind: turn_command, turn_ends_deg: 10.0}
 rewards:
   reward_factor: 0.02           # r = r_pos · exp(0.02 · r_neg) (paper eq. 1)
   combine: multiplicative       # or additive (r_pos + 0.02·r_neg), for comparison only

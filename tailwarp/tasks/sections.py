@@ -2,7 +2,11 @@
 
 `task.sections` config:
 - `kind: turn_command`: sections `[run, turn]`; a world is in `turn` from the step its turn command
-  is issued to the end of the episode (Table II).
+  is issued (Table II) until the end of the episode, or, with `turn_ends_deg: X`, until its heading
+  first comes within X degrees of the commanded one (then `run` again, latched for the episode).
+  The paper does not say when its turning section ends. Left open, the yaw-rate reward r_w (up to
+  k_w·3 = 9 per step, signed toward the commanded heading) keeps paying for yaw wobble about the
+  reached heading: session 5's policies wobbled at ±1–2 rad/s and ignored the speed command.
 - `kind: base_height`: sections `[air, ground]`; `air` while the trunk height p_z > `threshold_m`
   (0.4 m in the paper), `ground` otherwise (Table III).
 - `kind: fixed`: one section, `name`, for every world and step (balance: `run`).
@@ -13,15 +17,26 @@ Reward coefficients name sections; the manager multiplies the `[N, S]` one-hot m
 
 from __future__ import annotations
 
+import math
+
 import torch
+
+from tailwarp.math3d import wrap_to_pi
 
 
 class Sections:
     def __init__(self, cfg, env):
         self.kind = str(cfg.kind)
         self.env = env
+        self.turn_ends = None
         if self.kind == "turn_command":
             self.names = ["run", "turn"]
+            ends = cfg.get("turn_ends_deg")
+            if ends is not None:
+                if not 0.0 < float(ends) < 180.0:
+                    raise ValueError(f"task.sections.turn_ends_deg must be in (0, 180) degrees or null, got {ends!r}")
+                self.turn_ends = math.radians(float(ends))
+                self._turn_done = torch.zeros(env.num_envs, dtype=torch.bool, device=env.device)
         elif self.kind == "base_height":
             self.names = ["air", "ground"]
             self.threshold = float(cfg.threshold_m)
@@ -42,8 +57,25 @@ class Sections:
         if self._forced is not None:
             return self._forced
         if self.kind == "turn_command":
-            second = self.env.commands.turned
+            second = self._turning()
         else:
             second = self.env.state.base_pos_w[:, 2] <= self.threshold
         second = second.float()[:, None]
         return torch.cat((1.0 - second, second), dim=1)
+
+    def reset(self, mask: torch.Tensor) -> None:
+        """Clear per-episode section state of the worlds in `mask` `[N]` bool (the turn-ended latch)."""
+        if self.turn_ends is not None:
+            self._turn_done.masked_fill_(mask, False)
+
+    def _turning(self) -> torch.Tensor:
+        """`[N]` bool: the turn command is issued and (with `turn_ends_deg`) the heading not yet reached.
+
+        The latch `done = turned & (done | reached)` is idempotent within a step; `reset` clears it.
+        """
+        turned = self.env.commands.turned
+        if self.turn_ends is None:
+            return turned
+        err = wrap_to_pi(self.env.commands.heading - self.env.state.base_yaw).abs()
+        self._turn_done = turned & (self._turn_done | (err < self.turn_ends))
+        return turned & ~self._turn_done
