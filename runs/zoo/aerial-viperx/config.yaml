@@ -2,7 +2,7 @@ mode: train
 device: cuda
 num_envs: 8192
 max_iterations: 3000
-time_budget_s: 450.0
+time_budget_s: 505.0
 env_compile: true
 seed: 0
 run_root: /work/main/runs
@@ -36,6 +36,7 @@ robot:
       knee: 0.005484
     damping: 0.01
     frictionloss: 0.2
+    shank_collision_end_m: 0.115
   arm:
     mjcf: robots/viperx300s/viperx300s.xml
     total_mass_kg: 3.6

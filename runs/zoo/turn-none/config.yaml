@@ -2,17 +2,19 @@ mode: train
 device: cuda
 num_envs: 8192
 max_iterations: 3000
-time_budget_s: 360.0
+time_budget_s: 505.0
+env_compile: true
 seed: 0
 run_root: /work/main/runs
-init_from: runs/zoo/turn-none
-resume: false
+init_from: null
+resume: true
 checkpoint: null
 out: null
 eval: {}
 bench:
   steps: 200
   train_iterations: 5
+  train_logger: none
 robot:
   name: none
   arm_locked: false
@@ -34,6 +36,7 @@ robot:
       knee: 0.005484
     damping: 0.01
     frictionloss: 0.2
+    shank_collision_end_m: 0.115
   arm: null
 task:
   rewards:
@@ -138,6 +141,7 @@ task:
     vx_mps:
     - 1.0
     - 4.5
+    curriculum_vx: up_to
     vy_mps:
     - 0.0
     - 0.0
@@ -155,6 +159,7 @@ task:
     joint_noise_rad: 0.05
   sections:
     kind: turn_command
+    turn_ends_deg: 10.0
   terminations:
     time_out:
       fn: episode_time_out
@@ -192,6 +197,9 @@ curriculum:
   command_range:
     base: 1
     cap: 300
+  gate:
+    term: lin_vel
+    min_step_mean: 0.8
 agent:
   num_steps_per_env: 24
   save_interval: 25
@@ -234,7 +242,7 @@ agent:
       init_std: 1.0
       std_range:
       - 1.0e-06
-      - 1000000.0
+      - 0.8
       std_type: scalar
       learn_std: true
   critic:

@@ -2,7 +2,7 @@ mode: train
 device: cuda
 num_envs: 8192
 max_iterations: 3000
-time_budget_s: 280.0
+time_budget_s: 505.0
 env_compile: true
 seed: 0
 run_root: /work/main/runs
@@ -36,6 +36,7 @@ robot:
       knee: 0.005484
     damping: 0.01
     frictionloss: 0.2
+    shank_collision_end_m: 0.115
   arm:
     mjcf: robots/widowx250s/widowx250s.xml
     total_mass_kg: 2.35
@@ -188,6 +189,7 @@ task:
     vx_mps:
     - 1.0
     - 4.5
+    curriculum_vx: up_to
     vy_mps:
     - 0.0
     - 0.0
@@ -205,6 +207,7 @@ task:
     joint_noise_rad: 0.05
   sections:
     kind: turn_command
+    turn_ends_deg: 10.0
   terminations:
     time_out:
       fn: episode_time_out
@@ -242,6 +245,9 @@ curriculum:
   command_range:
     base: 1
     cap: 300
+  gate:
+    term: lin_vel
+    min_step_mean: 0.8
 agent:
   num_steps_per_env: 24
   save_interval: 25
