@@ -3,7 +3,9 @@
     python scripts/plot_training.py RUN_DIR [RUN_DIR ...] [--out curves.png] [--tags TAG,TAG,...]
 
 Every event file of a run is read (a resumed run writes one per round) and merged by iteration, the
-later file winning. One panel per tag (default: mean step reward, policy std, mean episode length,
+later file winning. Iterations in which no episode ended carry no per-episode means
+(`Episode_Reward/*`, `Episode_Termination/*`, `Episode/length_s`); logs written before session 6
+held zeros there, which are dropped (`drop_empty_iterations`). One panel per tag (default: mean step reward, policy std, mean episode length,
 survival, and every `Curriculum/*` value found), one line per run, labelled `<task>/<robot>/stage<k>`
 from the run's manifest. Rounds are marked with thin vertical lines where a run was resumed.
 """
@@ -35,6 +37,23 @@ def read_scalars(run_dir: Path) -> dict[str, dict[int, float]]:
     return out
 
 
+EPISODE_PREFIXES = ("Episode_Reward/", "Episode_Termination/", "Episode/length_s")
+
+
+def drop_empty_iterations(scalars: dict[str, dict[int, float]]) -> dict[str, dict[int, float]]:
+    """Remove the per-episode means of iterations in which no episode ended.
+
+    Such an iteration has `Episode/ended` 0 (logs from session 6 on), or, in older logs, which logged
+    zeros there, `Episode/length_s` exactly 0 (a real episode lasts at least one control step)."""
+    ended = scalars.get("Episode/ended")
+    if ended is not None:
+        empty = {i for i, v in ended.items() if v == 0.0}
+    else:
+        empty = {i for i, v in scalars.get("Episode/length_s", {}).items() if v == 0.0}
+    return {tag: ({i: v for i, v in series.items() if i not in empty} if tag.startswith(EPISODE_PREFIXES) else series)
+            for tag, series in scalars.items()}
+
+
 def run_label(run_dir: Path) -> str:
     m = Path(run_dir) / "manifest.json"
     if m.is_file():
@@ -54,7 +73,7 @@ def plot(runs: list[Path], out: Path, tags: list[str] | None = None) -> list[str
 
     from tailwarp.eval.figures import save_figure  # sets the Agg backend
 
-    data = {r: read_scalars(r) for r in runs}
+    data = {r: drop_empty_iterations(read_scalars(r)) for r in runs}
     if tags is None:
         found = set().union(*(d.keys() for d in data.values()))
         tags = [t for t in DEFAULT_TAGS if t in found] + sorted(t for t in found if t.startswith("Curriculum/"))

@@ -273,10 +273,13 @@ class TailwarpEnv(VecEnv):
         # mean k·f of each reward term per world-step of the iteration (a curriculum gate may read one)
         term_means = (self._iter_term_steps / (self._iter_steps * self.num_envs)).tolist()
         stats["reward_term_step_mean"] = dict(zip(self.rewards.names, term_means))
-        episodes = self._iter_done.clamp_min(1.0)
-        log = {f"Episode_Reward/{k}": self._iter_term_sums[i] / episodes for i, k in enumerate(self.rewards.names)}
-        log.update({f"Episode_Termination/{k}": self._iter_causes[i] / episodes for i, k in enumerate(self.terminations.names)})
-        log["Episode/length_s"] = self._iter_ep_len / episodes * self.dt
+        log = {}
+        if ended > 0:  # per-episode means only where an episode ended: no episode is not an episode of length 0
+            episodes = self._iter_done
+            log.update({f"Episode_Reward/{k}": self._iter_term_sums[i] / episodes for i, k in enumerate(self.rewards.names)})
+            log.update({f"Episode_Termination/{k}": self._iter_causes[i] / episodes for i, k in enumerate(self.terminations.names)})
+            log["Episode/length_s"] = self._iter_ep_len / episodes * self.dt
+        log["Episode/ended"] = torch.tensor(float(ended))
         log["Train/mean_step_reward"] = torch.tensor(mean_reward)
         for key in survival_keys:
             if stats[key] is not None:

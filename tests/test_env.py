@@ -47,16 +47,37 @@ def test_vecenv_contract(env):
     assert env.episode_length_buf.shape == (4,) and env.max_episode_length == 300  # 6 s at 50 Hz (stage 1)
 
 
-def test_iteration_logs_every_term_once_per_iteration(env):
+def _one_iteration_of_logs(env, time_out_in: int | None = None) -> dict:
+    """Step to the next iteration boundary, then one whole iteration (optionally timing every world
+    out `time_out_in` steps into it); return its log."""
+    while env._iter_steps:
+        env.step(torch.zeros(4, env.num_actions))
+    env.reset_all()
+    if time_out_in is not None:
+        env.episode_length_buf[:] = env.max_episode_length - time_out_in
     logs = [env.step(torch.zeros(4, env.num_actions))[3]["log"] for _ in range(env.num_steps_per_env)]
     full = [l for l in logs if l]
     assert len(full) == 1  # one entry per PPO iteration: rsl_rl's mean over steps is then exact
-    keys = set(full[0])
+    return full[0]
+
+
+def test_iteration_logs_every_term_once_per_iteration(env):
+    log = _one_iteration_of_logs(env, time_out_in=3)  # every world times out in this iteration
+    assert float(log["Episode/ended"]) >= 4 and abs(float(log["Episode_Termination/time_out"]) - 1.0) < 1e-6
+    keys = set(log)
     for name in env.rewards.names:
         assert f"Episode_Reward/{name}" in keys
     for name in env.terminations.names:
         assert f"Episode_Termination/{name}" in keys
     assert {"Curriculum/vx_mps", "Sim/bad_worlds", "Train/mean_step_reward"} <= keys
+
+
+def test_an_iteration_where_no_episode_ended_logs_no_episode_means(env):
+    """Not zeros: an iteration without an ended episode has no episode length, reward or cause to log."""
+    log = _one_iteration_of_logs(env)  # 24 standing steps of a 6 s episode
+    assert float(log["Episode/ended"]) == 0.0
+    assert not [k for k in log if k.startswith(("Episode_Reward/", "Episode_Termination/", "Episode/length_s"))]
+    assert {"Train/mean_step_reward", "Curriculum/vx_mps"} <= set(log)
 
 
 def test_rsl_rl_runner_trains_two_iterations(env, tmp_path):

@@ -45,3 +45,14 @@ def test_rounds_are_merged_and_the_figure_is_written(tmp_path):
         pt.plot([a], out, tags=[])
     with pytest.raises(FileNotFoundError, match="no TensorBoard event files"):
         pt.read_scalars(tmp_path)
+
+
+def test_iterations_without_an_ended_episode_are_dropped_from_episode_means():
+    old = {"Episode/length_s": {0: 0.5, 1: 0.0, 2: 9.5}, "Episode_Reward/lin_vel": {0: 3.0, 1: 0.0, 2: 800.0},
+           "Train/mean_step_reward": {0: 1.0, 1: 2.0, 2: 3.0}}
+    out = pt.drop_empty_iterations(old)  # logs before session 6: zeros where no episode ended
+    assert sorted(out["Episode/length_s"]) == [0, 2] and sorted(out["Episode_Reward/lin_vel"]) == [0, 2]
+    assert sorted(out["Train/mean_step_reward"]) == [0, 1, 2]  # a per-step mean: always kept
+    new = {"Episode/ended": {0: 4.0, 1: 0.0}, "Episode_Termination/time_out": {0: 0.0}, "Episode/length_s": {0: 0.4}}
+    out = pt.drop_empty_iterations(new)  # with Episode/ended, a 0 share of time-outs is a real value
+    assert out["Episode_Termination/time_out"] == {0: 0.0} and out["Episode/length_s"] == {0: 0.4}

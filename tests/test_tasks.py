@@ -317,6 +317,7 @@ def test_short_training_of_each_task_logs_every_term(task, stage, tmp_path):
 
     cfg = compose_cfg(f"task={task}", f"stage={stage}", "robot=widowx")
     env = make_small_env(f"task={task}", f"stage={stage}", "robot=widowx")
+    env.max_episode_length = env.num_steps_per_env - 1  # episodes end in every iteration: every per-episode mean is logged
     try:
         train = OmegaConf.to_container(cfg.agent, resolve=True)
         train["num_steps_per_env"] = env.num_steps_per_env
