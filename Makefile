@@ -30,16 +30,19 @@ $(STAMP): pyproject.toml
 test: install
 	$(PY) -m pytest -q
 
-# `make demo`: the shipped policies (runs/zoo/) on the CPU: the aerial experiment of the paper for the
-# three robots (metrics, CSV, figure), the balance experiment with and without the arm (survival map),
-# and a video of the ViperX drop, into runs/demo/. About 3 minutes on 2 cores.
+# `make demo`: the shipped policies (runs/zoo/) on the CPU: the paper's 135° turns at 3.0-4.5 m/s with
+# and without the arm (push-out, trajectories figure), the aerial experiment for the three robots
+# (metrics, CSV, figure), the balance experiment with and without the arm (survival map), and a video
+# of the ViperX drop, into runs/demo/. A few minutes on 2 cores.
 demo: install
+	$(PY) -m tailwarp mode=eval task=turn stage=2 device=cpu \
+	  'checkpoint=[runs/zoo/turn-none,runs/zoo/turn-widowx]' out=runs/demo/turn
 	$(PY) -m tailwarp mode=eval task=aerial device=cpu \
 	  'checkpoint=[runs/zoo/aerial-none,runs/zoo/aerial-widowx,runs/zoo/aerial-viperx]' out=runs/demo/aerial
 	$(PY) -m tailwarp mode=eval task=balance device=cpu \
 	  'checkpoint=[runs/zoo/balance-none,runs/zoo/balance-widowx]' out=runs/demo/balance
 	$(PY) -m tailwarp mode=play task=aerial robot=viperx device=cpu out=runs/demo/play
-	@echo "figures, metrics and video: runs/demo/ (aerial/ and balance/: results.md and figures; play/aerial_viperx.mp4)"
+	@echo "figures, metrics and video: runs/demo/ (turn/, aerial/ and balance/: results.md and figures; play/aerial_viperx.mp4)"
 
 # `make zoo-eval`: every evaluation behind README "Results" again, from runs/zoo/ (CPU, ~7 minutes on 2 cores).
 zoo-eval: install
