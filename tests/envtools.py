@@ -49,3 +49,14 @@ def fake_env(n: int = 2, nu: int = 18, arm: bool = True, **state):
         feet=SimpleNamespace(stance_time=torch.zeros(n, 4), air_time=torch.zeros(n, 4)),
         episode_length_buf=torch.zeros(n, dtype=torch.long), max_episode_length=100,
     )
+
+
+def load_script(name: str):
+    """Import `scripts/<name>.py` (not a package) as a module, for the tests of the analysis scripts."""
+    import importlib.util
+
+    path = Path(__file__).resolve().parents[1] / "scripts" / f"{name}.py"
+    spec = importlib.util.spec_from_file_location(name, path)
+    module = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(module)
+    return module

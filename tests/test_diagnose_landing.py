@@ -2,18 +2,16 @@
 
 from __future__ import annotations
 
-import importlib.util
 import json
 from pathlib import Path
 
 import pytest
 
 from tailwarp.eval.protocols import AerialSettings
+from envtools import load_script
 
 REPO = Path(__file__).resolve().parents[1]
-_spec = importlib.util.spec_from_file_location("diagnose_landing", REPO / "scripts" / "diagnose_landing.py")
-dl = importlib.util.module_from_spec(_spec)
-_spec.loader.exec_module(dl)
+dl = load_script("diagnose_landing")
 
 ZOO = REPO / "runs" / "zoo" / "aerial-viperx"
 

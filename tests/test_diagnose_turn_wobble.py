@@ -2,15 +2,13 @@
 
 from __future__ import annotations
 
-import importlib.util
 from pathlib import Path
 
 import pytest
+from envtools import load_script
 
 REPO = Path(__file__).resolve().parents[1]
-_spec = importlib.util.spec_from_file_location("diagnose_turn_wobble", REPO / "scripts" / "diagnose_turn_wobble.py")
-tw = importlib.util.module_from_spec(_spec)
-_spec.loader.exec_module(tw)
+tw = load_script("diagnose_turn_wobble")
 
 ZOO = REPO / "runs" / "zoo" / "turn-widowx"
 

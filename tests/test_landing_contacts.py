@@ -8,15 +8,11 @@ With `robot.legs.shank_collision_end_m: 0.115` (the default now) only the feet t
 
 from __future__ import annotations
 
-import importlib.util
-from pathlib import Path
 
 import torch
+from envtools import load_script
 
-REPO = Path(__file__).resolve().parents[1]
-_spec = importlib.util.spec_from_file_location("landing_feasibility", REPO / "scripts" / "landing_feasibility.py")
-lf = importlib.util.module_from_spec(_spec)
-_spec.loader.exec_module(lf)
+lf = load_script("landing_feasibility")
 
 KNEE = [3 * leg + 2 for leg in range(4)]  # leg actions: (abad, hip, knee) per leg
 

@@ -2,16 +2,12 @@
 
 from __future__ import annotations
 
-import importlib.util
-from pathlib import Path
 
 import pytest
 import torch
+from envtools import load_script
 
-REPO = Path(__file__).resolve().parents[1]
-_spec = importlib.util.spec_from_file_location("landing_feasibility", REPO / "scripts" / "landing_feasibility.py")
-lf = importlib.util.module_from_spec(_spec)
-_spec.loader.exec_module(lf)
+lf = load_script("landing_feasibility")
 
 
 def test_plan_phases_arm_then_legs_and_the_clip():

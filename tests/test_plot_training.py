@@ -2,16 +2,13 @@
 
 from __future__ import annotations
 
-import importlib.util
 import json
 from pathlib import Path
 
 import pytest
+from envtools import load_script
 
-REPO = Path(__file__).resolve().parents[1]
-_spec = importlib.util.spec_from_file_location("plot_training", REPO / "scripts" / "plot_training.py")
-pt = importlib.util.module_from_spec(_spec)
-_spec.loader.exec_module(pt)
+pt = load_script("plot_training")
 
 
 def _run(tmp_path: Path, name: str, rounds: list[range]) -> Path:

@@ -2,18 +2,16 @@
 
 from __future__ import annotations
 
-import importlib.util
 import math
 from pathlib import Path
 
 import numpy as np
 import pytest
 from omegaconf import OmegaConf
+from envtools import load_script
 
 REPO = Path(__file__).resolve().parents[1]
-_spec = importlib.util.spec_from_file_location("reorientation_capacity", REPO / "scripts" / "reorientation_capacity.py")
-rc = importlib.util.module_from_spec(_spec)
-_spec.loader.exec_module(rc)
+rc = load_script("reorientation_capacity")
 
 INF = float("inf")
 
