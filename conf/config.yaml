@@ -26,6 +26,10 @@ env_compile: false     # true: torch.compile the env's torch side (state update,
                        # those parts 1.4-3.9x at 1024 worlds. H200, WidowX turn (docs/bench/h200-compile-*.json): env
                        # steps/s +9 % at 4096 worlds (413 -> 449 k), +8 % at 16384; training +4 %. Off by default until a
                        # long GPU training has run with it (only 3-iteration bench trainings so far)
+spread_episode_starts: false  # train: before the first iteration of a run (and of each resume) move every world's episode
+                       # clock to a random step, its turn command and pushes delayed as much, so that time-outs do not
+                       # come all at once (rsl_rl's init_at_random_ep_len, in place). Off: every world starts together,
+                       # and with ~90 % time-outs the turn runs' 10 s episodes stayed in step (docs/training.md)
 seed: 0                # seeds torch, numpy, random and the env (+ rank under torchrun)
 run_root: runs         # run folders go to <run_root>/<task>/<robot>/stage<k>/<timestamp>-seed<s>/ (relative: to where you started)
 init_from: null        # null = the stage's default (stage 1: fresh; stage 2: newest finished stage-1 run of the

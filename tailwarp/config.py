@@ -125,6 +125,7 @@ class TailwarpConfig:
     max_iterations: Optional[int] = None
     time_budget_s: Optional[float] = None
     env_compile: bool = False  # torch.compile the env's torch side (tailwarp.env.TailwarpEnv.compile_torch_side)
+    spread_episode_starts: bool = False  # train: random episode clocks before the first iteration (TailwarpEnv.spread_episode_starts)
     seed: int = 0
     run_root: str = "runs"
     init_from: Optional[str] = None

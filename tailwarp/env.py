@@ -225,6 +225,18 @@ class TailwarpEnv(VecEnv):
         for h in self.joint_pos_hist:
             h.copy_(torch.where(mask[:, None], self.state.joint_pos, h))
 
+    def spread_episode_starts(self) -> None:
+        """Move every world's episode clock to a random step in [0, max_episode_length), with its pending
+        turn command and pushes delayed by as much, so that each world's first episode is shortened and
+        its time-outs no longer come all at once (`spread_episode_starts=true`; rsl_rl's
+        `init_at_random_ep_len`, in place and with the schedules kept relative to the episode)."""
+        steps = torch.randint(0, int(self.max_episode_length), (self.num_envs,), device=self.device,
+                              generator=self.generator, dtype=self.episode_length_buf.dtype)
+        self.episode_length_buf.copy_(steps)
+        self.commands.shift(steps.long())
+        if self.events is not None:
+            self.events.shift(steps.long())
+
     def _roll_history(self) -> None:
         self.joint_pos_hist[1].copy_(self.joint_pos_hist[0])
         self.joint_pos_hist[0].copy_(self.state.joint_pos)

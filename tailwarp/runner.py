@@ -345,6 +345,8 @@ def train(cfg: DictConfig, env_factory: Callable[[DictConfig], Any] | None = Non
             return {k: float(v) for k, v in state.items()
                     if k not in ("name", "iteration") and isinstance(v, (int, float)) and not isinstance(v, bool)}
 
+        if bool(cfg.get("spread_episode_starts", False)):
+            env.spread_episode_starts()
         progress = TrainingProgress(label, start, total, enabled=main, extra=curriculum_values)
         t0 = time.monotonic()
         runner.time_budget_s = None if cfg.get("time_budget_s") is None else float(cfg.time_budget_s)

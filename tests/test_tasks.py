@@ -376,3 +376,32 @@ def test_turn_section_without_an_end_lasts_while_turned():
 def test_turn_ends_deg_out_of_range_is_refused(bad):
     with pytest.raises(ValueError, match="turn_ends_deg"):
         _turn_sections(bad)
+
+
+def test_spread_episode_starts_moves_clocks_and_delays_the_schedules_as_much():
+    env = make_small_env("task=turn", "stage=2", "robot=none", "num_envs=16")
+    try:
+        pending_before = env.commands.turn_step.clone()
+        env.spread_episode_starts()
+        steps = env.episode_length_buf.clone()
+        assert ((steps >= 0) & (steps < env.max_episode_length)).all() and steps.unique().numel() > 8
+        assert torch.equal(env.commands.turn_step - pending_before, steps)  # the run-up is kept
+        # the time-outs now come spread over many steps, not all in one
+        ends = torch.full((16,), -1)
+        for k in range(int(env.max_episode_length - steps.min()) + 1):
+            _, _, _, extras = env.step(torch.zeros(16, env.num_actions))
+            ends = torch.where((ends < 0) & extras["time_outs"], torch.full_like(ends, k), ends)
+        timed_out = ends[ends >= 0]
+        assert timed_out.numel() > 0 and timed_out.unique().numel() > 1
+    finally:
+        env.close()
+
+
+def test_spread_episode_starts_delays_the_pushes():
+    env = make_small_env("task=balance", "robot=none", "num_envs=8")
+    try:
+        before = env.events.next_step.clone()
+        env.spread_episode_starts()
+        assert torch.equal(env.events.next_step - before, env.episode_length_buf)
+    finally:
+        env.close()

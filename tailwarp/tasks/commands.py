@@ -87,6 +87,11 @@ class Commands:
         self.heading.copy_(self.heading0)
         self.turned.zero_()
 
+    def shift(self, steps: torch.Tensor) -> None:
+        """Delay the pending turn of every world by `steps [N]` control steps (its episode clock was moved on)."""
+        pending = (~self.turned) & (self.turn_step >= 0)
+        self.turn_step.copy_(torch.where(pending, self.turn_step + steps, self.turn_step))
+
     def update(self, episode_step: torch.Tensor) -> None:
         """Issue the turn in worlds whose episode reached `turn_step` (call after each step and reset)."""
         fire = (~self.turned) & (self.turn_step >= 0) & (episode_step >= self.turn_step)

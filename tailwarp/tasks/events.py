@@ -55,6 +55,10 @@ class ImpulseEvent:
         self.next_step.copy_(torch.where(mask, self._interval_steps(n), self.next_step))
         self.impulse_h.copy_(torch.where(mask[:, None], self._sample_impulse(n), self.impulse_h))
 
+    def shift(self, steps: torch.Tensor) -> None:
+        """Delay every world's next pulse by `steps [N]` control steps (its episode clock was moved on)."""
+        self.next_step.copy_(torch.where(self.next_step >= 0, self.next_step + steps, self.next_step))
+
     def schedule_impulse(self, impulse_Ns: torch.Tensor, at_step: torch.Tensor) -> None:
         """Evaluation: one pulse of `impulse_Ns [N, 3]` (heading frame) starting at control step `at_step [N]`."""
         self.impulse_h.copy_(torch.as_tensor(impulse_Ns, device=self.env.device, dtype=torch.float32))
