@@ -2,7 +2,7 @@
 # Every evaluation behind README "Results", from the shipped policies in runs/zoo/, on the CPU:
 # each policy's runs/zoo/<task>-<robot>/eval/, the comparisons in runs/zoo/compare/, and the summary
 # figure docs/figures/results-vs-paper.png (scripts/plot_results.py).
-#   bash scripts/eval_zoo.sh            (make zoo-eval; 6.5 minutes on 2 cores)
+#   bash scripts/eval_zoo.sh            (make zoo-eval; ~9 minutes on 2 cores)
 #   DRY_RUN=1 bash scripts/eval_zoo.sh  prints the commands only
 #   ZOO=/tmp/zoo_new FIGURE=/tmp/zoo_new/results.png bash scripts/eval_zoo.sh  evaluates candidates
 #   before they replace runs/zoo (FIGURE defaults to docs/figures/results-vs-paper.png)
@@ -25,6 +25,7 @@ commands=(
   "$E task=turn stage=2 checkpoint=[$Z/turn-none,$Z/turn-widowx] +eval.turn.repeats=8 +eval.turn.speeds_mps=[2.5,3.0,3.5,4.5] out=$C/turn_repeats"
   "$E task=turn stage=2 checkpoint=[$Z/turn-none,$Z/turn-widowx] +eval.turn.repeats=8 +eval.turn.speeds_mps=$T2 +eval.turn.turn_angle_deg=45 out=$C/turn_45deg"
   "$E task=turn stage=2 checkpoint=[$Z/turn-none,$Z/turn-widowx] +eval.turn.repeats=8 +eval.turn.speeds_mps=$T2 +eval.turn.turn_angle_deg=90 out=$C/turn_90deg"
+  "$E task=turn stage=2 checkpoint=[$Z/turn-none,$Z/turn-widowx] +eval.turn.repeats=32 +eval.turn.speeds_mps=[2.5,3.0,3.5] out=$C/turn_32"
 )
 for policy in "$Z"/*-*/; do
   name=$(basename "$policy")
@@ -58,6 +59,8 @@ while [ "$running" -gt 0 ]; do
 done
 if [ "$status" -eq 0 ]; then
   "$PY" scripts/plot_results.py --compare "$C" --out "$FIGURE" || status=1  # docs/figures/results-vs-paper.png from the comparisons
+  # the arm's push-out difference beyond episode noise (bootstrap interval), from the 32-episode turns
+  [ "$status" -eq 0 ] && { "$PY" scripts/compare_pushout.py "$C/turn_32" --out "$C/turn_32/pushout_stats.md" > /dev/null || status=1; }
   [ "$status" -eq 0 ] && echo "[eval_zoo] done: $Z/*/eval, $C/*, $FIGURE"
 fi
 exit "$status"
