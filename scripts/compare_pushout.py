@@ -6,7 +6,8 @@ Reads `<dir>/<robot>/metrics.json` of a `mode=eval task=turn` run with `+eval.tu
 per commanded speed, over the episodes that did not fall: the median push-out of each robot, their
 difference (a − b) with a bootstrap 95 % interval (4000 resamples, seeded), and the same for the
 push-out divided by the speed each episode ran before the command, since push-out grows with speed
-and the two robots do not run quite the same speed. Prints a Markdown table (and writes it to --out).
+and the two robots do not run quite the same speed (session 6's bare robot: 1.01 / 1.22 / 1.48 m at
+2.36 / 2.85 / 3.31 m/s, about in proportion, so a first-order correction). Prints a Markdown table (and writes it to --out).
 """
 
 from __future__ import annotations
