@@ -6,7 +6,7 @@
   first comes within X degrees of the commanded one (then `run` again, latched for the episode).
   The paper does not say when its turning section ends. Left open, the yaw-rate reward r_w (up to
   k_w·3 = 9 per step, signed toward the commanded heading) keeps paying for yaw wobble about the
-  reached heading: session 5's policies wobbled at ±1–2 rad/s and ignored the speed command.
+  reached heading: the policies of sessions 3–5 wobbled at ±1–2 rad/s and ignored the speed command.
 - `kind: base_height`: sections `[air, ground]`; `air` while the trunk height p_z > `threshold_m`
   (0.4 m in the paper), `ground` otherwise (Table III).
 - `kind: fixed`: one section, `name`, for every world and step (balance: `run`).
@@ -77,5 +77,5 @@ class Sections:
         if self.turn_ends is None:
             return turned
         err = wrap_to_pi(self.env.commands.heading - self.env.state.base_yaw).abs()
-        self._turn_done = turned & (self._turn_done | (err < self.turn_ends))
+        self._turn_done.copy_(turned & (self._turn_done | (err < self.turn_ends)))  # in place: graph-safe
         return turned & ~self._turn_done
