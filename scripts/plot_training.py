@@ -45,11 +45,9 @@ def drop_empty_iterations(scalars: dict[str, dict[int, float]]) -> dict[str, dic
 
     Such an iteration has `Episode/ended` 0 (logs from session 6 on), or, in older logs, which logged
     zeros there, `Episode/length_s` exactly 0 (a real episode lasts at least one control step)."""
-    ended = scalars.get("Episode/ended")
-    if ended is not None:
-        empty = {i for i, v in ended.items() if v == 0.0}
-    else:
-        empty = {i for i, v in scalars.get("Episode/length_s", {}).items() if v == 0.0}
+    ended = scalars.get("Episode/ended", {})  # a run resumed across sessions has both kinds of iterations
+    empty = {i for i, v in ended.items() if v == 0.0}
+    empty |= {i for i, v in scalars.get("Episode/length_s", {}).items() if v == 0.0 and i not in ended}
     return {tag: ({i: v for i, v in series.items() if i not in empty} if tag.startswith(EPISODE_PREFIXES) else series)
             for tag, series in scalars.items()}
 

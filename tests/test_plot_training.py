@@ -53,3 +53,10 @@ def test_iterations_without_an_ended_episode_are_dropped_from_episode_means():
     new = {"Episode/ended": {0: 4.0, 1: 0.0}, "Episode_Termination/time_out": {0: 0.0}, "Episode/length_s": {0: 0.4}}
     out = pt.drop_empty_iterations(new)  # with Episode/ended, a 0 share of time-outs is a real value
     assert out["Episode_Termination/time_out"] == {0: 0.0} and out["Episode/length_s"] == {0: 0.4}
+
+
+def test_a_run_resumed_across_the_log_change_drops_both_kinds_of_empty_iteration():
+    mixed = {"Episode/length_s": {0: 0.0, 1: 0.5, 3: 0.4}, "Episode/ended": {2: 0.0, 3: 5.0},
+             "Episode_Reward/heading": {0: 0.0, 1: 2.0, 3: 3.0}}
+    out = pt.drop_empty_iterations(mixed)  # iterations 0-1 logged before session 6, 2-3 after
+    assert out["Episode/length_s"] == {1: 0.5, 3: 0.4} and out["Episode_Reward/heading"] == {1: 2.0, 3: 3.0}
