@@ -61,6 +61,13 @@ def floor_contacts(env, seen: np.ndarray, step: int, out: dict) -> np.ndarray:
     return legs_or_trunk
 
 
+def arm_lowest(env) -> torch.Tensor:
+    """`[N]` height of the arm's lowest point above the floor (m), NaN for the robot without an arm."""
+    if len(env.arm_geoms) == 0:
+        return torch.full((env.num_envs,), float("nan"))
+    return env.arm_geoms.lowest_z(env.sim.geom_xpos, env.sim.geom_xmat).min(dim=1).values.clone()
+
+
 def run(folder: Path, hold_s: float | None, settings: AerialSettings) -> list[dict]:
     cfg = OmegaConf.load(folder / "config.yaml")
     cfg.device = "cpu"
@@ -84,6 +91,7 @@ def run(folder: Path, hold_s: float | None, settings: AerialSettings) -> list[di
         nonfoot: dict[int, tuple[int, set]] = {}
         t, tilt, feet, body = [0.0], [env.state.tilt_rad.clone()], [env.state.foot_contact.clone()], [env.state.nonfoot_contact.clone()]
         not_arm = [np.zeros(len(cells), dtype=bool)]
+        arm_low = [arm_lowest(env)]
         for k in range(1, steps + 1):
             a = act(obs)
             if hold_s is not None and len(arm) and k * env.dt > hold_s:
@@ -97,8 +105,9 @@ def run(folder: Path, hold_s: float | None, settings: AerialSettings) -> list[di
             tilt.append(env.state.tilt_rad.clone())
             feet.append(env.state.foot_contact.clone())
             body.append(env.state.nonfoot_contact.clone())
+            arm_low.append(arm_lowest(env))
         tilt_a, feet_a, body_a = (torch.stack(x).numpy() for x in (tilt, feet, body))
-        t_a, not_arm_a = np.asarray(t), np.stack(not_arm)
+        t_a, not_arm_a, arm_low_a = np.asarray(t), np.stack(not_arm), torch.stack(arm_low).numpy()
         rows = []
         for i, (h, ang) in enumerate(cells):
             end = len(t_a)
@@ -110,6 +119,8 @@ def run(folder: Path, hold_s: float | None, settings: AerialSettings) -> list[di
                 "tilt_at_feet_deg": float(np.degrees(tilt_a[foot_k[0], i])) if foot_k.size else None,
                 "nonfoot_at_s": float(step * env.dt) if step is not None else None,
                 "nonfoot_bodies": sorted(bodies),
+                # the arm's lowest point above the floor when the feet first touch (m; NaN without an arm)
+                "arm_low_at_feet_m": float(arm_low_a[foot_k[0], i]) if foot_k.size else None,
                 "landing": M.landing_success(t_a[:end], tilt_a[:end, i], feet_a[:end, i], body_a[:end, i]),
                 # the same rule, with the arm's links allowed to touch the floor
                 "landing_arm_may_touch": M.landing_success(t_a[:end], tilt_a[:end, i], feet_a[:end, i], not_arm_a[:end, i]),
@@ -138,11 +149,12 @@ def main() -> None:
             print(f"\n{robot}, {label}: {sum(r['landing'] for r in rows)}/{len(rows)} landings; "
                   f"{sum(r['landing_arm_may_touch'] for r in rows)}/{len(rows)} if the arm may touch the floor; "
                   f"an arm link among the first non-foot contacts in {arm_first}/{len(rows)}")
-            print("  drop         | feet touch (s, tilt °) | first non-foot contact (s: bodies)")
+            print("  drop         | feet touch (s, tilt °, arm's lowest point) | first non-foot contact (s: bodies)")
             for r in rows:
-                ft = "–" if r["feet_at_s"] is None else f"{r['feet_at_s']:.2f} s, {r['tilt_at_feet_deg']:.0f}°"
+                ft = "–" if r["feet_at_s"] is None else (f"{r['feet_at_s']:.2f} s, {r['tilt_at_feet_deg']:.0f}°, "
+                                                         f"arm {r['arm_low_at_feet_m']:.2f} m")
                 nf = "–" if r["nonfoot_at_s"] is None else f"{r['nonfoot_at_s']:.2f} s: {', '.join(r['nonfoot_bodies'])}"
-                print(f"  {r['height_m']:.2f} m {r['angle_deg']:3.0f}° | {ft:22s} | {nf}{'  LANDED' if r['landing'] else ''}")
+                print(f"  {r['height_m']:.2f} m {r['angle_deg']:3.0f}° | {ft:34s} | {nf}{'  LANDED' if r['landing'] else ''}")
 
 
 if __name__ == "__main__":

@@ -26,6 +26,7 @@ from tailwarp.managers import ObservationManager, RewardManager, TerminationMana
 from tailwarp.robots import build_robot
 from tailwarp.sim import BatchedSim, SimOptions
 from tailwarp.state import RobotState
+from tailwarp.tasks.clearance import GeomExtent
 from tailwarp.tasks.commands import Commands
 from tailwarp.tasks.events import ImpulseEvent
 from tailwarp.tasks.feet import FootTimers
@@ -102,6 +103,7 @@ class TailwarpEnv(VecEnv):
         self.q_des = self.nominal_joint_pos.expand(n, nu).clone()
         self.q_des_prev = self.q_des.clone()
         self.foot_radius = float(self.robot.mjm.geom_size[self.robot.foot_geom_ids[0], 0])
+        self.arm_geoms = GeomExtent.of_bodies(self.robot.mjm, self.robot.arm_body_ids, dev)  # arm_floor_clearance
 
         # task components
         self.state = RobotState(self.sim, self.robot, dev)

@@ -73,3 +73,35 @@ def test_train_round_refuses_a_job_split_by_brace_expansion(tmp_path):
     assert res.returncode == 2
     assert "two jobs for turn/none/stage2" in res.stderr and "Quote" in res.stderr
     assert not (tmp_path / "runs").exists()  # nothing launched
+
+
+def test_train_round_runs_a_variant_in_its_own_run_root(tmp_path):
+    # two jobs for aerial/viperx/stage1: the plain one in RUN_ROOT, a variant in runs_b next to it
+    _fake_run(tmp_path / "src_b", "aerial", "viperx", 1)
+    subprocess.run([sys.executable, str(REPO / "scripts/gpu/pack_runs.py"), str(tmp_path / "src_b"), str(tmp_path / "carried"),
+                    "--tag", "runs_b"], check=True, capture_output=True, text=True)
+    assert (tmp_path / "carried" / "run-aerial-viperx-stage1--runs_b.tgz").is_file()
+    stub = tmp_path / "bin"
+    stub.mkdir()
+    (stub / "timeout").write_text('#!/usr/bin/env bash\necho "$@" >> "$STUB_LOG"\n')
+    (stub / "timeout").chmod(0o755)
+    env = {**os.environ, "PATH": f"{stub}:{Path(sys.executable).parent}:{os.environ['PATH']}",
+           "OUT": str(tmp_path / "out"), "RUN_ROOT": str(tmp_path / "runs"), "UNPACK": str(tmp_path / "carried"),
+           "BUDGET": "60", "STARTUP": "30", "NUM_ENVS": "64", "STUB_LOG": str(tmp_path / "calls.txt")}
+    (tmp_path / "runs").mkdir()
+    res = subprocess.run(["bash", str(REPO / "scripts/gpu/train_round.sh"), "aerial:viperx:1:10:agent.a=1",
+                          "aerial:viperx:1:10:run_root=runs_b,experiment=x"], cwd=REPO, env=env, capture_output=True, text=True)
+    assert res.returncode == 0, res.stderr
+    assert (tmp_path / "runs_b" / "aerial" / "viperx" / "stage1" / "20260101-000000-seed0" / "manifest.json").is_file()
+    assert "aerial/viperx/stage1 iterations=10 resume=false" in res.stdout
+    assert "aerial/viperx/stage1--runs_b iterations=10 resume=true" in res.stdout
+    calls = (tmp_path / "calls.txt").read_text().splitlines()
+    variant = next(c for c in calls if "experiment=x" in c)
+    assert f"run_root={tmp_path / 'runs_b'} " in variant and "run_root=runs_b" not in variant
+    plain = next(c for c in calls if "agent.a=1" in c)
+    assert f"run_root={tmp_path / 'runs'} " in plain
+    assert sorted(p.name for p in (tmp_path / "out").iterdir()) == ["logs.tgz", "run-aerial-viperx-stage1--runs_b.tgz"]
+    # a path is refused before anything runs
+    res = subprocess.run(["bash", str(REPO / "scripts/gpu/train_round.sh"), "aerial:viperx:1:10:run_root=a/b"], cwd=REPO,
+                         env=env, capture_output=True, text=True)
+    assert res.returncode == 2 and "plain folder name" in res.stderr

@@ -2,7 +2,8 @@
 
 For every run folder under RUN_ROOT (one with a manifest.json), writes OUT/run-<task>-<robot>-s<k>.tgz
 holding config.yaml, manifest.json, the TensorBoard events and the latest checkpoint only (enough to
-resume and to evaluate). Usage: python scripts/gpu/pack_runs.py RUN_ROOT OUT
+resume and to evaluate). Usage: python scripts/gpu/pack_runs.py RUN_ROOT OUT [--tag NAME]
+With --tag the packs are named run-<task>-<robot>-s<k>--NAME.tgz (a job's own run root, train_round.sh).
 """
 
 import json
@@ -10,7 +11,12 @@ import sys
 import tarfile
 from pathlib import Path
 
-root, out = Path(sys.argv[1]), Path(sys.argv[2])
+args = sys.argv[1:]
+tag = ""
+if "--tag" in args:
+    i = args.index("--tag")
+    tag, args = f"--{args[i + 1]}", args[:i] + args[i + 2:]
+root, out = Path(args[0]), Path(args[1])
 out.mkdir(parents=True, exist_ok=True)
 for manifest in sorted(root.glob("*/*/stage*/*/manifest.json")):
     run = manifest.parent
@@ -19,7 +25,7 @@ for manifest in sorted(root.glob("*/*/stage*/*/manifest.json")):
     if m.get("checkpoint"):
         keep.append(run / m["checkpoint"])
     task, robot, stage = run.parts[-4], run.parts[-3], run.parts[-2]
-    dest = out / f"run-{task}-{robot}-{stage}.tgz"
+    dest = out / f"run-{task}-{robot}-{stage}{tag}.tgz"
     with tarfile.open(dest, "w:gz") as tar:
         for f in keep:
             if f.exists():

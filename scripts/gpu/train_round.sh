@@ -4,6 +4,9 @@
 #   BUDGET=480 NUM_ENVS=4096 bash scripts/gpu/train_round.sh task:robot:stage:iterations[:override,override] ...
 # (a list or dict value keeps its commas: turn:widowx:2:3000:agent.actor.distribution_cfg.std_range=[1e-6,1.0],env_compile=true,
 #  'curriculum.gate={term:lin_vel,min_step_mean:0.8}'; quote a job holding {...}, or bash splits it)
+# A job's own `run_root=NAME` (a plain folder name, no /) puts its run in NAME next to RUN_ROOT, so that two
+# variants of one task/robot/stage can train side by side (aerial:viperx:1:3000:run_root=runs_armclear,...);
+# its pack comes back as run-<task>-<robot>-stage<k>--NAME.tgz and UNPACK puts it back there.
 # Every run stops at its max_iterations or after BUDGET seconds of training (time_budget_s: a clean stop
 # at an iteration boundary, checkpoint saved, run marked "paused"), and is resumed in place by the next
 # round; `timeout` (BUDGET + STARTUP s, default 90; allow ~150 on a fresh machine where the runs compile
@@ -15,40 +18,61 @@ BUDGET=${BUDGET:-480}; NUM_ENVS=${NUM_ENVS:-4096}; RUN_ROOT=${RUN_ROOT:-runs}; S
 # Two jobs for one run folder would train it twice at once. It is also what an unquoted dict value does:
 # bash's brace expansion turns 'turn:none:2:9:c.g={a:1,b:2}' into two jobs, '...c.g=a:1' and '...c.g=b:2'
 # (session 5 lost both turn runs of a round to it). Quote every job that holds {...}.
+job_root() {  # the run root of a job: RUN_ROOT, or NAME next to it for a job holding run_root=NAME
+  local name
+  name=$(grep -oE '(^|[,:])run_root=[^,]*' <<< "$1" | tail -n 1 | sed -E 's/^[,:]?run_root=//')
+  if [ -z "$name" ]; then echo "$RUN_ROOT"; return; fi
+  case "$name" in */*) echo "[round] error: a job's run_root must be a plain folder name, got $name" >&2; return 1;; esac
+  echo "$(dirname "$RUN_ROOT")/$name"
+}
 seen=" "
+roots=()
 for job in "$@"; do
   IFS=: read -r task robot stage _ <<< "$job"
-  key="$task/$robot/stage$stage"
+  root=$(job_root "$job") || exit 2
+  key="$root:$task/$robot/stage$stage"
   case "$seen" in *" $key "*)
-    echo "[round] error: two jobs for $key. Quote a job holding {...}: bash's brace expansion splits it into one job per item." >&2
+    echo "[round] error: two jobs for $task/$robot/stage$stage in $root. Quote a job holding {...}: bash's brace expansion splits it into one job per item." >&2
     exit 2;;
   esac
   seen="$seen$key "
+  case " ${roots[*]:-} " in *" $root "*) ;; *) roots+=("$root");; esac
 done
 mkdir -p "$OUT/logs"
 # UNPACK=DIR: first unpack DIR/run-*.tgz (what an earlier round packed) into RUN_ROOT, to resume on a fresh
 # machine. Carry DIR with `.devkit/b/env.sh` alone once the kit is installed (docs/training.md).
 if [ -n "${UNPACK:-}" ]; then
-  for f in "$UNPACK"/run-*.tgz; do [ -e "$f" ] || continue; tar xzf "$f" -C "$RUN_ROOT" && echo "[round] unpacked $f"; done
+  for f in "$UNPACK"/run-*.tgz; do
+    [ -e "$f" ] || continue
+    dest="$RUN_ROOT"
+    case "$f" in *--*.tgz) tag=${f##*--}; dest="$(dirname "$RUN_ROOT")/${tag%.tgz}";; esac
+    mkdir -p "$dest" && tar xzf "$f" -C "$dest" && echo "[round] unpacked $f into $dest"
+  done
 fi
 pids=()
 for job in "$@"; do
   IFS=: read -r task robot stage iters extra <<< "$job"
-  dir="$RUN_ROOT/$task/$robot/stage$stage"
+  root=$(job_root "$job")
+  dir="$root/$task/$robot/stage$stage"
   resume=false; ls "$dir"/*/manifest.json >/dev/null 2>&1 && resume=true
-  log="$OUT/logs/$task-$robot-s$stage.log"
-  echo "[round] $task/$robot/stage$stage iterations=$iters resume=$resume extra=${extra:-}"
+  tag=""; [ "$root" != "$RUN_ROOT" ] && tag="--$(basename "$root")"
+  log="$OUT/logs/$task-$robot-s$stage$tag.log"
+  echo "[round] $task/$robot/stage$stage$tag iterations=$iters resume=$resume extra=${extra:-}"
   # overrides are comma-separated; commas inside [...] or {...} belong to a list or dict value (std_range=[1e-6,1.0])
   extra_args=()
   [ -n "${extra:-}" ] && mapfile -t extra_args < <(python -c 'import re, sys
 for a in re.split(r",(?![^\[\]{}]*[\]}])", sys.argv[1]):
-    if a: print(a)' "$extra")
+    if a and not a.startswith("run_root="): print(a)' "$extra")
   timeout -s INT "$((BUDGET + STARTUP))" python -m tailwarp task="$task" robot="$robot" stage="$stage" device=cuda \
-    num_envs="$NUM_ENVS" max_iterations="$iters" run_root="$RUN_ROOT" resume=$resume \
+    num_envs="$NUM_ENVS" max_iterations="$iters" run_root="$root" resume=$resume \
     time_budget_s="$BUDGET" agent.save_interval=25 "${extra_args[@]}" > "$log" 2>&1 &
   pids+=($!)
 done
 for p in "${pids[@]}"; do wait "$p"; echo "[round] pid $p exit $?"; done
 for f in "$OUT"/logs/*.log; do echo "== $f"; tail -n 4 "$f"; done
+# every run folder under RUN_ROOT (the unpacked ones too), then those of the jobs' own run roots, tagged
 python scripts/gpu/pack_runs.py "$RUN_ROOT" "$OUT"
+for root in "${roots[@]}"; do
+  [ "$root" = "$RUN_ROOT" ] || python scripts/gpu/pack_runs.py "$root" "$OUT" --tag "$(basename "$root")"
+done
 tar czf "$OUT/logs.tgz" -C "$OUT" logs && rm -rf "$OUT/logs"

@@ -62,7 +62,7 @@ class BatchedSim:
     Views (all float32, on `self.device`, leading dim N = num_worlds):
     `qpos [N, nq]`, `qvel [N, nv]`, `ctrl [N, nu]`, `actuator_force [N, nu]`,
     `xfrc_applied [N, nbody, 6]` (force(3), torque(3) in the world frame, at the body COM, as C MuJoCo),
-    `geom_xpos [N, ngeom, 3]`, `xpos [N, nbody, 3]`, `time [N]`.
+    `geom_xpos [N, ngeom, 3]`, `geom_xmat [N, ngeom, 3, 3]`, `xpos [N, nbody, 3]`, `time [N]`.
     Contacts are one flat pool for all worlds: `contact_geom [C, 2]`, `contact_worldid [C]`,
     `contact_dist [C]`, of which the first `nacon[0]` are valid.
     """
@@ -96,6 +96,7 @@ class BatchedSim:
         self.xfrc_applied = wp.to_torch(d.xfrc_applied)
         self.xpos = wp.to_torch(d.xpos)
         self.geom_xpos = wp.to_torch(d.geom_xpos)
+        self.geom_xmat = wp.to_torch(d.geom_xmat)
         self.time = wp.to_torch(d.time)
         self.qacc_warmstart = wp.to_torch(d.qacc_warmstart)
         self.overflow = wp.to_torch(d.overflow)

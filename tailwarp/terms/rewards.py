@@ -153,3 +153,18 @@ def tilt_sq(env) -> torch.Tensor:
 def arm_pos_deviation(env) -> torch.Tensor:
     """‖p_t^arm − p_nominal^arm‖² (Tables II/III); identically 0 on the robot without an arm."""
     return joint_pos_deviation(env, joints="arm")
+
+
+@register("reward")
+def arm_floor_clearance(env, height_m: float = 0.25) -> torch.Tensor:
+    """Σ_arm geoms max(0, height_m − z_lowest)² (m²): how far the arm reaches below `height_m` above the floor.
+
+    Not in the paper (ours, session 7; off unless configured). The aerial rule "collision with ground
+    except for feet" ends a drop whose arm, swung below the body to turn it, reaches the floor after the
+    feet; Table III has no arm term in the air. Weighted in the air section only, this term says so before
+    the contact. Identically 0 on the robot without an arm. Lowest points: `tailwarp/tasks/clearance.py`.
+    """
+    if len(env.arm_geoms) == 0:
+        return torch.zeros(env.num_envs, device=env.device)
+    z = env.arm_geoms.lowest_z(env.sim.geom_xpos, env.sim.geom_xmat)
+    return (height_m - z).clamp_min(0.0).pow(2).sum(dim=1)
