@@ -84,11 +84,11 @@ def test_arm_floor_clearance_sums_squared_shortfalls():
     assert get_term("reward", "arm_floor_clearance")(env).tolist() == [0.0, 0.0]
 
 
-def test_arm_clearance_experiment_is_paper_aerial_plus_the_term_in_the_air_only():
+def test_arm_clearance_experiment_is_paper_aerial_plus_the_term():
     paper = compose_cfg("experiment=paper_aerial", "robot=viperx")
     cfg = compose_cfg("experiment=aerial_arm_clearance", "robot=viperx")
     term = cfg.task.rewards.constraint.arm_clearance
-    assert term.fn == "arm_floor_clearance" and term.k.air < 0 and term.k.ground == 0
+    assert term.fn == "arm_floor_clearance" and term.k.air < 0 and term.k.ground < 0
     assert "arm_clearance" not in paper.task.rewards.constraint
     from omegaconf import OmegaConf
 
