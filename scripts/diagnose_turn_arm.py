@@ -1,0 +1,104 @@
+"""What does the WidowX turn policy do with its arm in a 135° turn, and what is that worth?
+
+    python scripts/diagnose_turn_arm.py [--zoo runs/zoo] [--speeds 3.0,4.5] [--repeats 8]
+
+The paper (Fig. dis1): while turning, the arm swings to the side opposite the centrifugal force (the
+inside of the turn) and back to the centre after it. For the shipped WidowX turn policy, in the
+evaluation's turn protocol (tailwarp.eval.protocols.run_turn, its config, mean actions), this prints
+per commanded speed:
+- the arm's lateral offset: the mass-weighted mean of the arm bodies' origins relative to the trunk,
+  along the trunk's heading-frame y axis, signed so that + is the inside of the turn; averaged over the
+  0.5 s before the command and over the 1 s after it, and its peak in that second (mean over episodes);
+- falls and the median push-out (the evaluation's definition), as trained and with the arm held at
+  its nominal pose (its actions set to 0, the legs still the policy's). A what-if: the legs' policy
+  was trained with the arm moving, so holding it is off their training distribution.
+"""
+
+from __future__ import annotations
+
+import argparse
+import math
+
+import numpy as np
+import torch
+from omegaconf import OmegaConf
+
+from tailwarp.env import make_env
+from tailwarp.eval.policy import build_actor, policy_fn
+from tailwarp.eval.protocols import TurnSettings, eval_task_config, run_turn
+from tailwarp.runs import load_policy_checkpoint
+
+
+def arm_lateral_m(env) -> torch.Tensor:
+    """`[N]` lateral offset (m) of the arm's mass-weighted body origins from the trunk, along the
+    trunk's heading-frame y axis (left +)."""
+    ids = torch.tensor(np.array(env.robot.arm_body_ids), dtype=torch.long)
+    mass = torch.tensor(env.robot.mjm.body_mass[np.array(env.robot.arm_body_ids)], dtype=torch.float32)
+    p = (env.sim.xpos[:, ids].cpu() * mass[None, :, None]).sum(1) / mass.sum()
+    d = p - env.state.base_pos_w.cpu()
+    yaw = env.state.base_yaw.cpu()
+    return -torch.sin(yaw) * d[:, 0] + torch.cos(yaw) * d[:, 1]
+
+
+def run(folder: str, speeds: list[float], repeats: int, hold_arm: bool) -> list[dict]:
+    cfg = OmegaConf.load(f"{folder}/config.yaml")
+    cfg.device = "cpu"
+    cfg, _ = eval_task_config(cfg)
+    s = TurnSettings(speeds_mps=tuple(speeds), repeats=repeats)
+    env = make_env(cfg, num_envs=len(speeds) * repeats)
+    try:
+        actor, _ = build_actor(load_policy_checkpoint(folder), cfg, env.get_observations())
+        act = policy_fn(actor)
+        arm = torch.arange(len(env.leg_ids), env.num_actions)
+        lateral = []
+
+        def policy(obs):
+            lateral.append(arm_lateral_m(env))  # the state the action is chosen in
+            a = act(obs)
+            if hold_arm:
+                a[:, arm] = 0.0
+            return a
+
+        traces, _ = run_turn(env, policy, s)
+        lat = torch.stack(lateral).numpy()  # [T, N]; step k's state is t = k·dt
+        t = env.dt * np.arange(lat.shape[0])
+        sign = math.copysign(1.0, s.turn_angle_deg)  # + = toward the inside of the turn
+        rows = []
+        for v in speeds:
+            idx = [i for i, tr in enumerate(traces) if tr.speed_mps == v]
+            ok = [i for i in idx if traces[i].fell_at_s is None]
+            t_cmd = traces[idx[0]].t_cmd
+            before = (t >= t_cmd - 0.5) & (t < t_cmd)
+            after = (t >= t_cmd) & (t < t_cmd + 1.0)
+            push = [traces[i].metrics()["pushout_max_m"] for i in ok]
+            rows.append({
+                "speed": v, "falls": len(idx) - len(ok), "episodes": len(idx),
+                "pushout_m": float(np.median(push)) if push else math.nan,
+                "lateral_before_m": float(sign * lat[before][:, ok].mean()) if ok else math.nan,
+                "lateral_after_m": float(sign * lat[after][:, ok].mean()) if ok else math.nan,
+                "lateral_peak_m": float((sign * lat[after][:, ok]).max(axis=0).mean()) if ok else math.nan,
+            })
+        return rows
+    finally:
+        env.close()
+
+
+def main(argv=None) -> None:
+    ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    ap.add_argument("--zoo", default="runs/zoo")
+    ap.add_argument("--speeds", default="3.0,4.5")
+    ap.add_argument("--repeats", type=int, default=8)
+    args = ap.parse_args(argv)
+    speeds = [float(v) for v in args.speeds.split(",")]
+    torch.manual_seed(0)
+    print("| policy | commanded (m/s) | falls | median push-out (m) | arm lateral offset, 0.5 s before / 1 s after the command / peak after (m, + = inside) |")
+    print("|---|---|---|---|---|")
+    for hold in (False, True):
+        for r in run(f"{args.zoo}/turn-widowx", speeds, args.repeats, hold):
+            label = "arm held at nominal" if hold else "as trained"
+            print(f"| {label} | {r['speed']:g} | {r['falls']}/{r['episodes']} | {r['pushout_m']:.2f} | "
+                  f"{r['lateral_before_m']:+.3f} / {r['lateral_after_m']:+.3f} / {r['lateral_peak_m']:+.3f} |")
+
+
+if __name__ == "__main__":
+    main()
