@@ -29,6 +29,19 @@ def _pack(src: Path, out: Path) -> None:
                    capture_output=True, text=True)
 
 
+def _round_env(tmp_path: Path) -> dict:
+    """The environment of a stubbed round: `timeout` records its command line in calls.txt instead of
+    training; RUN_ROOT is tmp_path/runs, UNPACK tmp_path/carried, OUT tmp_path/out."""
+    stub = tmp_path / "bin"
+    stub.mkdir()
+    (stub / "timeout").write_text('#!/usr/bin/env bash\necho "$@" >> "$STUB_LOG"\n')
+    (stub / "timeout").chmod(0o755)
+    (tmp_path / "runs").mkdir()
+    return {**os.environ, "PATH": f"{stub}:{Path(sys.executable).parent}:{os.environ['PATH']}",
+            "OUT": str(tmp_path / "out"), "RUN_ROOT": str(tmp_path / "runs"), "UNPACK": str(tmp_path / "carried"),
+            "BUDGET": "60", "STARTUP": "30", "NUM_ENVS": "64", "STUB_LOG": str(tmp_path / "calls.txt")}
+
+
 def test_pack_runs_keeps_what_resume_needs(tmp_path):
     _fake_run(tmp_path / "runs", "turn", "none", 2)
     _pack(tmp_path / "runs", tmp_path / "out")
@@ -40,14 +53,7 @@ def test_pack_runs_keeps_what_resume_needs(tmp_path):
 def test_train_round_unpacks_resumes_and_packs(tmp_path):
     _fake_run(tmp_path / "src", "turn", "none", 2)
     _pack(tmp_path / "src", tmp_path / "carried")
-    stub = tmp_path / "bin"
-    stub.mkdir()
-    (stub / "timeout").write_text('#!/usr/bin/env bash\necho "$@" >> "$STUB_LOG"\n')
-    (stub / "timeout").chmod(0o755)
-    env = {**os.environ, "PATH": f"{stub}:{Path(sys.executable).parent}:{os.environ['PATH']}",
-           "OUT": str(tmp_path / "out"), "RUN_ROOT": str(tmp_path / "runs"), "UNPACK": str(tmp_path / "carried"),
-           "BUDGET": "60", "STARTUP": "30", "NUM_ENVS": "64", "STUB_LOG": str(tmp_path / "calls.txt")}
-    (tmp_path / "runs").mkdir()
+    env = _round_env(tmp_path)
     res = subprocess.run(["bash", str(REPO / "scripts/gpu/train_round.sh"), "turn:none:2:10",
                           "aerial:viperx:1:10:agent.a=1,agent.c=[1e-6,0.5],agent.b=2,c.g={term:x,min:0.8}"], cwd=REPO, env=env, capture_output=True, text=True)
     assert res.returncode == 0, res.stderr
@@ -81,14 +87,7 @@ def test_train_round_runs_a_variant_in_its_own_run_root(tmp_path):
     subprocess.run([sys.executable, str(REPO / "scripts/gpu/pack_runs.py"), str(tmp_path / "src_b"), str(tmp_path / "carried"),
                     "--tag", "runs_b"], check=True, capture_output=True, text=True)
     assert (tmp_path / "carried" / "run-aerial-viperx-stage1--runs_b.tgz").is_file()
-    stub = tmp_path / "bin"
-    stub.mkdir()
-    (stub / "timeout").write_text('#!/usr/bin/env bash\necho "$@" >> "$STUB_LOG"\n')
-    (stub / "timeout").chmod(0o755)
-    env = {**os.environ, "PATH": f"{stub}:{Path(sys.executable).parent}:{os.environ['PATH']}",
-           "OUT": str(tmp_path / "out"), "RUN_ROOT": str(tmp_path / "runs"), "UNPACK": str(tmp_path / "carried"),
-           "BUDGET": "60", "STARTUP": "30", "NUM_ENVS": "64", "STUB_LOG": str(tmp_path / "calls.txt")}
-    (tmp_path / "runs").mkdir()
+    env = _round_env(tmp_path)
     res = subprocess.run(["bash", str(REPO / "scripts/gpu/train_round.sh"), "aerial:viperx:1:10:agent.a=1",
                           "aerial:viperx:1:10:run_root=runs_b,experiment=x"], cwd=REPO, env=env, capture_output=True, text=True)
     assert res.returncode == 0, res.stderr
