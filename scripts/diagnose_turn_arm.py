@@ -11,7 +11,9 @@ per commanded speed:
   0.5 s before the command and over the 1 s after it, and its peak in that second (mean over episodes);
 - falls and the median push-out (the evaluation's definition), as trained and with the arm held at
   its nominal pose (its actions set to 0, the legs still the policy's). A what-if: the legs' policy
-  was trained with the arm moving, so holding it is off their training distribution.
+  was trained with the arm moving, so holding it is off their training distribution;
+- what the arm's motion costs: Table I's joint-velocity, torque and smoothness penalties (k·f per
+  step, the task's coefficients) over the legs' and the arm's joints, in the second after the command.
 """
 
 from __future__ import annotations
@@ -27,6 +29,9 @@ from tailwarp.env import make_env
 from tailwarp.eval.policy import build_actor, policy_fn
 from tailwarp.eval.protocols import TurnSettings, eval_task_config, run_turn
 from tailwarp.runs import load_policy_checkpoint
+from tailwarp.terms.rewards import action_smoothness, joint_vel_sq, torque_sq
+
+PENALTIES = (("joint_velocity", joint_vel_sq), ("torque", torque_sq), ("smoothness", action_smoothness))
 
 
 def arm_lateral_m(env) -> torch.Tensor:
@@ -50,10 +55,14 @@ def run(folder: str, speeds: list[float], repeats: int, hold_arm: bool) -> list[
         actor, _ = build_actor(load_policy_checkpoint(folder), cfg, env.get_observations())
         act = policy_fn(actor)
         arm = torch.arange(len(env.leg_ids), env.num_actions)
-        lateral = []
+        lateral, penalties = [], []
+        general = cfg.task.rewards.general
+        k = [float(general[name].k) for name, _ in PENALTIES]
 
         def policy(obs):
             lateral.append(arm_lateral_m(env))  # the state the action is chosen in
+            penalties.append(torch.stack([torch.stack([ki * fn(env, joints=j) for ki, (_, fn) in zip(k, PENALTIES)])
+                                          for j in ("legs", "arm")]))  # [2, 3, N]
             a = act(obs)
             if hold_arm:
                 a[:, arm] = 0.0
@@ -61,6 +70,7 @@ def run(folder: str, speeds: list[float], repeats: int, hold_arm: bool) -> list[
 
         traces, _ = run_turn(env, policy, s)
         lat = torch.stack(lateral).numpy()  # [T, N]; step k's state is t = k·dt
+        pen = torch.stack(penalties).numpy()  # [T, 2 (legs, arm), 3 (PENALTIES), N]
         t = env.dt * np.arange(lat.shape[0])
         sign = math.copysign(1.0, s.turn_angle_deg)  # + = toward the inside of the turn
         rows = []
@@ -77,6 +87,8 @@ def run(folder: str, speeds: list[float], repeats: int, hold_arm: bool) -> list[
                 "lateral_before_m": float(sign * lat[before][:, ok].mean()) if ok else math.nan,
                 "lateral_after_m": float(sign * lat[after][:, ok].mean()) if ok else math.nan,
                 "lateral_peak_m": float((sign * lat[after][:, ok]).max(axis=0).mean()) if ok else math.nan,
+                "penalties": {part: {name: float(pen[after][:, p, j][:, ok].mean()) if ok else math.nan
+                                     for j, (name, _) in enumerate(PENALTIES)} for p, part in enumerate(("legs", "arm"))},
             })
         return rows
     finally:
@@ -93,11 +105,19 @@ def main(argv=None) -> None:
     torch.manual_seed(0)
     print("| policy | commanded (m/s) | falls | median push-out (m) | arm lateral offset, 0.5 s before / 1 s after the command / peak after (m, + = inside) |")
     print("|---|---|---|---|---|")
-    for hold in (False, True):
-        for r in run(f"{args.zoo}/turn-widowx", speeds, args.repeats, hold):
-            label = "arm held at nominal" if hold else "as trained"
+    rows = {hold: run(f"{args.zoo}/turn-widowx", speeds, args.repeats, hold) for hold in (False, True)}
+    for hold, label in ((False, "as trained"), (True, "arm held at nominal")):
+        for r in rows[hold]:
             print(f"| {label} | {r['speed']:g} | {r['falls']}/{r['episodes']} | {r['pushout_m']:.2f} | "
                   f"{r['lateral_before_m']:+.3f} / {r['lateral_after_m']:+.3f} / {r['lateral_peak_m']:+.3f} |")
+    names = [name for name, _ in PENALTIES]
+    print(f"\nTable I penalties, k·f per step in the second after the command, legs / arm ({', '.join(names)}):")
+    print("| policy | commanded (m/s) | " + " | ".join(names) + " |")
+    print("|---|---|" + "---|" * len(names))
+    for hold, label in ((False, "as trained"), (True, "arm held at nominal")):
+        for r in rows[hold]:
+            pen = r["penalties"]
+            print(f"| {label} | {r['speed']:g} | " + " | ".join(f"{pen['legs'][n]:.3f} / {pen['arm'][n]:.3f}" for n in names) + " |")
 
 
 if __name__ == "__main__":

@@ -43,3 +43,6 @@ def test_held_arm_stays_on_the_centre_line():
     (row,) = ta.run(str(ZOO), [3.0], 1, hold_arm=True)
     assert row["episodes"] == 1 and row["falls"] in (0, 1)
     assert abs(row["lateral_after_m"]) < 0.01 and abs(row["lateral_before_m"]) < 0.01
+    pen = row["penalties"]
+    assert pen["arm"]["smoothness"] == 0.0  # held: the arm's q_des never changes
+    assert pen["legs"]["smoothness"] < 0 and pen["legs"]["joint_velocity"] < 0 and pen["arm"]["torque"] <= 0
