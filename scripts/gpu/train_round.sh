@@ -9,7 +9,7 @@
 # its pack comes back as run-<task>-<robot>-stage<k>--NAME.tgz and UNPACK puts it back there.
 # Every run stops at its max_iterations or after BUDGET seconds of training (time_budget_s: a clean stop
 # at an iteration boundary, checkpoint saved, run marked "paused"), and is resumed in place by the next
-# round; `timeout` (BUDGET + STARTUP s, default 90; allow ~150 on a fresh machine where the runs compile
+# round; `timeout` (BUDGET + STARTUP s, default 90; allow ~200 on a fresh machine where the runs compile
 # the kernels together) is only a backstop. Logs go to $OUT/logs.tgz, runs to
 # $OUT/run-*.tgz. Measured on an H200 (README Results): runs side by side share the GPU's throughput
 # (7 runs x 31 k = one run's 216 k env steps/s at 4096 worlds), so prefer one run with more worlds.
