@@ -114,8 +114,12 @@ def plot(compare: Path, out: Path) -> list[dict]:
             vals = {g: v for g, ss, v in p["bars"] if ss == s}
             x = np.arange(len(groups)) + (k - (len(series) - 1) / 2) * width
             hatch = "//" if s == "paper" else None
-            ax.bar(x, [vals.get(g, np.nan) for g in groups], width, label=s, hatch=hatch,
+            heights = [vals.get(g, np.nan) for g in groups]
+            ax.bar(x, heights, width, label=s, hatch=hatch,
                    color="lightgray" if s == "paper" else None, edgecolor="black", linewidth=0.5)
+            for xi, v in zip(x, heights):  # a bar of height 0 is invisible: say it is 0, not missing
+                if v == 0:
+                    ax.text(xi, 0, "0", ha="center", va="bottom", fontsize=7)
         top = np.nanmax([v for _, _, v in p["bars"]] + [1.0])
         ax.set_ylim(0, 1.3 * top)  # room for the legend above the bars
         ax.set_xticks(np.arange(len(groups)), groups)
