@@ -26,7 +26,7 @@ import torch
 from omegaconf import OmegaConf
 
 from tailwarp.env import make_env
-from tailwarp.eval.policy import build_actor, policy_fn
+from tailwarp.eval.policy import arm_action_columns, arm_held, build_actor, policy_fn
 from tailwarp.eval.protocols import TurnSettings, eval_task_config, run_turn
 from tailwarp.runs import load_policy_checkpoint
 from tailwarp.terms.rewards import action_smoothness, joint_vel_sq, torque_sq
@@ -54,7 +54,8 @@ def run(folder: str, speeds: list[float], repeats: int, hold_arm: bool) -> list[
     try:
         actor, _ = build_actor(load_policy_checkpoint(folder), cfg, env.get_observations())
         act = policy_fn(actor)
-        arm = torch.arange(len(env.leg_ids), env.num_actions)
+        if hold_arm:
+            act = arm_held(act, arm_action_columns(env))
         lateral, penalties = [], []
         general = cfg.task.rewards.general
         k = [float(general[name].k) for name, _ in PENALTIES]
@@ -63,10 +64,7 @@ def run(folder: str, speeds: list[float], repeats: int, hold_arm: bool) -> list[
             lateral.append(arm_lateral_m(env))  # the state the action is chosen in
             penalties.append(torch.stack([torch.stack([ki * fn(env, joints=j) for ki, (_, fn) in zip(k, PENALTIES)])
                                           for j in ("legs", "arm")]))  # [2, 3, N]
-            a = act(obs)
-            if hold_arm:
-                a[:, arm] = 0.0
-            return a
+            return act(obs)
 
         traces, _ = run_turn(env, policy, s)
         lat = torch.stack(lateral).numpy()  # [T, N]; step k's state is t = k·dt

@@ -2,7 +2,7 @@
 # Every evaluation behind README "Results", from the shipped policies in runs/zoo/, on the CPU:
 # each policy's runs/zoo/<task>-<robot>/eval/, the comparisons in runs/zoo/compare/, and the summary
 # figure docs/figures/results-vs-paper.png (scripts/plot_results.py).
-#   bash scripts/eval_zoo.sh            (make zoo-eval; 7.3 minutes on 2 cores)
+#   bash scripts/eval_zoo.sh            (make zoo-eval; 8 minutes on 2 cores)
 #   DRY_RUN=1 bash scripts/eval_zoo.sh  prints the commands only
 #   ZOO=/tmp/zoo_new FIGURE=/tmp/zoo_new/results.png bash scripts/eval_zoo.sh  evaluates candidates
 #   before they replace runs/zoo (FIGURE defaults to docs/figures/results-vs-paper.png)
@@ -26,6 +26,10 @@ commands=(
   "$E task=turn stage=2 checkpoint=[$Z/turn-none,$Z/turn-widowx] +eval.turn.repeats=8 +eval.turn.speeds_mps=$T2 +eval.turn.turn_angle_deg=45 out=$C/turn_45deg"
   "$E task=turn stage=2 checkpoint=[$Z/turn-none,$Z/turn-widowx] +eval.turn.repeats=8 +eval.turn.speeds_mps=$T2 +eval.turn.turn_angle_deg=90 out=$C/turn_90deg"
   "$E task=turn stage=2 checkpoint=[$Z/turn-none,$Z/turn-widowx] +eval.turn.repeats=32 +eval.turn.speeds_mps=[2.5,3.0,3.5,4.5] out=$C/turn_32"
+  # the arm's motion or its mass? The arm held at its nominal pose, the legs the policy's (eval.hold_arm)
+  "$E task=aerial checkpoint=[$Z/aerial-widowx,$Z/aerial-viperx] +eval.hold_arm=true out=$C/aerial_held_arm"
+  "$E task=balance checkpoint=$Z/balance-widowx +eval.hold_arm=true out=$C/balance_held_arm"
+  "$E task=turn stage=2 checkpoint=$Z/turn-widowx +eval.turn.repeats=8 +eval.turn.speeds_mps=[2.5,3.0,3.5,4.5] +eval.hold_arm=true out=$C/turn_held_arm"
 )
 for policy in "$Z"/*-*/; do
   name=$(basename "$policy")

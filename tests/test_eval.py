@@ -310,3 +310,42 @@ def test_eval_actions_sample_is_seeded_and_differs_from_the_mean(tmp_path, compo
     assert a == b and a != mean
     with pytest.raises(ValueError, match="eval.actions='noisy'"):
         EvalSettings.from_mapping({"actions": "noisy"})
+
+
+def test_hold_arm_zeroes_the_arm_actions_only():
+    import torch
+    from types import SimpleNamespace
+
+    from tailwarp.eval.policy import arm_action_columns, arm_held
+    from tailwarp.eval.protocols import EvalSettings
+
+    widowx = SimpleNamespace(action_ids=torch.arange(18), arm_ids=torch.arange(12, 18))
+    bare = SimpleNamespace(action_ids=torch.arange(12), arm_ids=torch.arange(0))
+    locked = SimpleNamespace(action_ids=torch.arange(12), arm_ids=torch.arange(12, 18))  # robot.arm_locked
+    assert arm_action_columns(widowx).tolist() == list(range(12, 18))
+    assert arm_action_columns(bare).numel() == 0 and arm_action_columns(locked).numel() == 0
+    policy = lambda obs: torch.ones(3, 18)  # noqa: E731
+    a = arm_held(policy, arm_action_columns(widowx))(None)
+    assert a[:, :12].eq(1).all() and a[:, 12:].eq(0).all()
+    assert policy(None).eq(1).all()  # the wrapped policy's own output is not changed in place
+    assert arm_held(policy, arm_action_columns(bare)) is policy
+    assert EvalSettings.from_mapping({"hold_arm": True}).hold_arm is True
+    assert EvalSettings.from_mapping({"hold_arm": "false"}).hold_arm is False and EvalSettings().hold_arm is False
+    with pytest.raises(ValueError, match="eval.hold_arm='maybe'"):
+        EvalSettings.from_mapping({"hold_arm": "maybe"})
+
+
+def test_mode_eval_hold_arm_is_recorded_and_holds_the_arm(tmp_path, compose_cfg):
+    """eval.hold_arm on a robot with an arm: results.md says so, and the drop differs from the arm in use."""
+    from tailwarp.eval import run_eval
+
+    cfg = compose_cfg("task=aerial", "robot=widowx", "device=cpu", "mode=eval")
+    cfg.checkpoint = str(fresh_checkpoint(cfg, tmp_path / "run" / "model_0.pt"))
+    runs = {}
+    for hold in (False, True):
+        cfg.out = str(tmp_path / f"hold_{hold}")
+        out = run_eval(cfg, {"hold_arm": hold, "aerial": {"heights_m": [1.5], "angles_deg": [90.0]}})
+        md = (out / "results.md").read_text()
+        assert ("The arm held at its nominal pose" in md) is hold and ('"hold_arm": true' in md) is hold
+        runs[hold] = (out / "aerial_tilt.csv").read_text()
+    assert runs[True] != runs[False]  # the arm's actions changed the drop

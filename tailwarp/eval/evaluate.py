@@ -19,7 +19,7 @@ import torch
 from omegaconf import OmegaConf, open_dict
 
 from .figures import write_figure
-from .policy import (build_actor, cfg_get, checkpoint_infos, checkpoint_robot, load_checkpoint, policy_fn,
+from .policy import (arm_action_columns, arm_held, build_actor, cfg_get, checkpoint_infos, checkpoint_robot, load_checkpoint, policy_fn,
                      resolve_checkpoints, to_plain)
 from .protocols import PROTOCOLS, EvalSettings, eval_task_config
 from .records import EvalRecord
@@ -160,7 +160,10 @@ def evaluate_checkpoint(cfg, path: Path, settings: EvalSettings, device: str, la
         actor, _ = build_actor(ckpt, ecfg, obs=env.get_observations().to("cpu"))
         actor = actor.to(env.device)
         attr, fn = PROTOCOLS[task]
-        items, info = fn(env, policy_fn(actor, stochastic=settings.actions == "sample"), getattr(settings, attr))
+        policy = policy_fn(actor, stochastic=settings.actions == "sample")
+        if settings.hold_arm:
+            policy = arm_held(policy, arm_action_columns(env))
+        items, info = fn(env, policy, getattr(settings, attr))
     finally:
         env.close()
     robot = robot_label(ecfg)
@@ -172,6 +175,8 @@ def evaluate_checkpoint(cfg, path: Path, settings: EvalSettings, device: str, la
     rec.protocol = {"task": task, **settings.for_task(task), "actions": settings.actions,
                     "control_dt_s": float(cfg_get(ecfg, "sim.control_dt", 0.0)),
                     "seed": seed, "device": device, "terminations_disabled": disabled}
+    if settings.hold_arm:  # recorded only when on, so the default records stay as they were
+        rec.protocol["hold_arm"] = True
     rec.outcome = info
     if info.get("diverged_worlds"):
         warnings.warn(f"{path}: the simulation of {info['diverged_worlds']} of {info['worlds']} worlds diverged; "

@@ -217,3 +217,24 @@ def policy_fn(actor, stochastic: bool = False):
         return actor(obs, stochastic_output=stochastic)
 
     return act
+
+
+def arm_action_columns(env) -> torch.Tensor:
+    """The arm joints' indices in the env's action vector (empty for the robot without an arm, or with
+    ``robot.arm_locked``, whose actions are the legs' only)."""
+    return torch.nonzero(torch.isin(env.action_ids, env.arm_ids)).flatten()
+
+
+def arm_held(policy, arm_columns: torch.Tensor):
+    """``policy`` with the arm's actions set to 0: the arm held at its nominal pose by its PD while the
+    legs act as the policy says (``eval.hold_arm``). ``arm_columns``: the arm's indices in the action
+    vector (empty: ``policy`` unchanged). A what-if, off the legs' training distribution."""
+    if arm_columns.numel() == 0:
+        return policy
+
+    def act(obs: TensorDict) -> torch.Tensor:
+        a = policy(obs).clone()
+        a[:, arm_columns.to(a.device)] = 0.0
+        return a
+
+    return act

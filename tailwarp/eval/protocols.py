@@ -80,6 +80,9 @@ class EvalSettings:
     # policies that only work with their exploration noise (docs/evaluation.md).
     actions: str = "mean"
     ACTIONS = ("mean", "sample")
+    # `eval.hold_arm`: true holds the arm at its nominal pose (its actions set to 0; the legs the policy's):
+    # a what-if that separates what the arm's motion does from what its mass does (docs/evaluation.md).
+    hold_arm: bool = False
 
     @classmethod
     def from_mapping(cls, m: dict | None) -> "EvalSettings":
@@ -92,6 +95,10 @@ class EvalSettings:
                 if str(value) not in cls.ACTIONS:
                     raise ValueError(f"eval.actions={value!r}: choose one of {list(cls.ACTIONS)}")
                 s.actions = str(value)
+            elif key == "hold_arm":
+                if not isinstance(value, bool) and str(value).lower() not in ("true", "false"):
+                    raise ValueError(f"eval.hold_arm={value!r}: true or false")
+                s.hold_arm = value if isinstance(value, bool) else str(value).lower() == "true"
             elif key in ("turn", "aerial", "balance"):
                 for sub, v in (value or {}).items():
                     s._set(key, sub, v)

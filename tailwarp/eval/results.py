@@ -177,6 +177,9 @@ def results_markdown(records: list[EvalRecord]) -> str:
         raise ValueError("no records")
     task = records[0].task
     lines = [f"# Evaluation: task `{task}`", ""]
+    if records[0].protocol.get("hold_arm"):
+        lines += ["**The arm held at its nominal pose** (`eval.hold_arm`: its actions set to 0, the legs the policy's): "
+                  "a what-if separating the arm's motion from its mass; the paper's numbers are for the arm in use.", ""]
     md = [metrics_dict(r) for r in records]
     if task == "turn":
         speeds = sorted({k for m in md for k in m["speeds"]}, key=float)
