@@ -19,8 +19,8 @@ import torch
 from omegaconf import OmegaConf, open_dict
 
 from .figures import write_figure
-from .policy import (arm_action_columns, arm_held, build_actor, cfg_get, checkpoint_infos, checkpoint_robot, load_checkpoint, policy_fn,
-                     resolve_checkpoints, to_plain)
+from .policy import (arm_action_columns, arm_held, build_actor, cfg_get, checkpoint_infos, checkpoint_robot,
+                     load_checkpoint, policy_fn, resolve_checkpoints, to_plain)
 from .protocols import PROTOCOLS, EvalSettings, eval_task_config
 from .records import EvalRecord
 from .results import write_csvs, write_metrics_json, write_results_md

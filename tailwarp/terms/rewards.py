@@ -161,8 +161,9 @@ def arm_floor_clearance(env, height_m: float = 0.25) -> torch.Tensor:
 
     Not in the paper (ours, session 7; off unless configured). The aerial rule "collision with ground
     except for feet" ends a drop whose arm, swung below the body to turn it, reaches the floor after the
-    feet; Table III has no arm term in the air. Weighted in the air section only, this term says so before
-    the contact. Identically 0 on the robot without an arm. Lowest points: `tailwarp/tasks/clearance.py`.
+    feet; Table III has no arm term in the air. This term says so before the contact; `experiment=
+    aerial_arm_clearance` weights it in both sections, since the air section (p_z > 0.4 m) ends before the
+    feet touch. Identically 0 on the robot without an arm. Lowest points: `tailwarp/tasks/clearance.py`.
     """
     if len(env.arm_geoms) == 0:
         return torch.zeros(env.num_envs, device=env.device)
