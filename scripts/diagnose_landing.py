@@ -1,6 +1,7 @@
 """Why do the shipped aerial policies not land? What touches the floor first, when, and at what tilt.
 
     python scripts/diagnose_landing.py [--zoo runs/zoo] [--robots none,widowx,viperx] [--hold-arm-at S ...]
+                                       [--heights 0.6,0.9 --angles 0,20]
 
 For each shipped aerial policy, the evaluation's 12 drops (1.5–2.25 m × 90–120°, the evaluation
 config: constraint rules off, mean actions). Per drop it prints the first floor contact of a foot and
@@ -135,8 +136,14 @@ def main() -> None:
     ap.add_argument("--zoo", type=Path, default=Path("runs/zoo"))
     ap.add_argument("--robots", default="none,widowx,viperx")
     ap.add_argument("--hold-arm-at", nargs="*", default=["none"], help="seconds, or none")
+    ap.add_argument("--heights", default=None, help="drop heights (m), comma-separated; default: the evaluation's")
+    ap.add_argument("--angles", default=None, help="drop angles (deg), comma-separated; default: the evaluation's")
     args = ap.parse_args()
     settings = AerialSettings()
+    if args.heights:
+        settings.heights_m = tuple(float(x) for x in args.heights.split(","))
+    if args.angles:
+        settings.angles_deg = tuple(float(x) for x in args.angles.split(","))
     torch.manual_seed(0)
     for robot in args.robots.split(","):
         for hold in args.hold_arm_at:

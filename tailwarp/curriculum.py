@@ -9,10 +9,12 @@ total reward (averaged over all worlds and the `num_steps_per_env` steps of the 
 and answers with values the task uses:
 - `vx_mps`: the forward-speed command (replaces the task's sampled range), or absent;
 - `turn_window_steps`: the window in control steps in which the turn command is issued, or absent;
-- `impulse_scale`: a factor on the impulse magnitudes of `task.events.impulse`, or absent.
+- `impulse_scale`: a factor on the impulse magnitudes of `task.events.impulse`, or absent;
+- `drop_scale`: how hard the aerial training drops are (0: upright from `easy_height_m`, 1: the task's), or absent.
 
 `conf/curriculum/` options: `none`, `iteration_sigmoid` (paper eq. 2, stage 1), `reward_step`
-(paper eqs. 3–4, stage 2), `impulse_scale` (ours, for balance: not in the paper). Its `state_dict()`
+(paper eqs. 3–4, stage 2), `impulse_scale` (ours, for balance: not in the paper), `drop_scale` (ours, for
+aerial: not in the paper). Its `state_dict()`
 holds plain Python numbers, saved in every checkpoint and in `manifest.json`, and restored on resume.
 """
 
@@ -109,27 +111,27 @@ class RewardStep(Curriculum):
         self.reward_step = int(state.get("reward_step", 0))
 
 
-class ImpulseScale(Curriculum):
-    """Survival-driven push strength (ours; the paper gives balance no curriculum).
+class SurvivalScale(Curriculum):
+    """A difficulty factor driven by survival (ours; the paper gives balance and aerial no curriculum).
 
-    The impulses of `task.events.impulse` are multiplied by `scale`, which starts at `start`, grows by
-    `step` after every iteration whose survival (`stats[signal]`: `push_survival` or
-    `episode_survival`) is at least `promote_at`, shrinks by `step` after one below `demote_below`
-    (null: never), and stays within [`start`, `max`]. Iterations where the signal is undefined (no
-    push, or no episode ended) leave it unchanged.
+    `scale` starts at `start`, grows by `step` after every iteration whose survival (`stats[signal]`:
+    `push_survival` or `episode_survival`) is at least `promote_at`, shrinks by `step` after one below
+    `demote_below` (null: never), and stays within [`start`, `max`]. Iterations where the signal is
+    undefined (no push, or no episode ended) leave it unchanged. Subclasses name the value it answers.
     """
 
-    name = "impulse_scale"
     SIGNALS = ("push_survival", "episode_survival")
+    key = "scale"
+    default_signal = "episode_survival"
 
     def __init__(self, cfg):
         super().__init__(cfg)
         lo, hi = float(cfg.start), float(cfg.max)
         if not 0.0 < lo <= hi:
-            raise ValueError(f"curriculum impulse_scale: need 0 < start <= max, got start={lo}, max={hi}")
-        self.signal = str(cfg.get("signal", "push_survival"))
+            raise ValueError(f"curriculum {self.name}: need 0 < start <= max, got start={lo}, max={hi}")
+        self.signal = str(cfg.get("signal", self.default_signal))
         if self.signal not in self.SIGNALS:
-            raise ValueError(f"curriculum impulse_scale: signal={self.signal!r}; choose one of {list(self.SIGNALS)}")
+            raise ValueError(f"curriculum {self.name}: signal={self.signal!r}; choose one of {list(self.SIGNALS)}")
         self.scale = lo
 
     def on_iteration_end(self, mean_reward: float, stats: dict | None = None) -> None:
@@ -144,14 +146,39 @@ class ImpulseScale(Curriculum):
         super().on_iteration_end(mean_reward, stats)
 
     def values(self) -> dict[str, float]:
-        return {"impulse_scale": self.scale}
+        return {self.key: self.scale}
 
     def load_state_dict(self, state: dict) -> None:
         super().load_state_dict(state)
-        self.scale = float(state.get("impulse_scale", self.scale))
+        self.scale = float(state.get(self.key, self.scale))
 
 
-CURRICULA = {c.name: c for c in (Curriculum, IterationSigmoid, RewardStep, ImpulseScale)}
+class ImpulseScale(SurvivalScale):
+    """Balance: the impulses of `task.events.impulse` are multiplied by `impulse_scale`."""
+
+    name = "impulse_scale"
+    key = "impulse_scale"
+    default_signal = "push_survival"
+
+
+class DropScale(SurvivalScale):
+    """Aerial: training drops are eased by `drop_scale` s (tailwarp.tasks.start_states): the drop angle
+    is s·U(angle_deg) and the height easy_height_m + s·(U(height_m) − easy_height_m). Evaluation drops
+    (fixed height and angle) are not scaled. Signal: `episode_survival`, which in the aerial task is
+    the fraction of drops that reached the time-out on the feet (every other end is a failure)."""
+
+    name = "drop_scale"
+    key = "drop_scale"
+
+    def __init__(self, cfg):
+        super().__init__(cfg)
+        if float(cfg.max) > 1.0:
+            raise ValueError(f"curriculum drop_scale: max={cfg.max} would make drops harder than the task's ranges; need <= 1")
+        if float(cfg.easy_height_m) <= 0.0:
+            raise ValueError(f"curriculum drop_scale: easy_height_m={cfg.easy_height_m} must be > 0")
+
+
+CURRICULA = {c.name: c for c in (Curriculum, IterationSigmoid, RewardStep, ImpulseScale, DropScale)}
 
 
 def build_curriculum(cfg) -> Curriculum:

@@ -255,6 +255,8 @@ class TailwarpEnv(VecEnv):
                 raise ValueError(f"curriculum {self.curriculum.name!r} scales impulses, but task "
                                  f"{self.cfg.task.name!r} has no task.events.impulse")
             self.events.magnitude_scale = float(values["impulse_scale"])
+        if "drop_scale" in values:
+            self.start.set_drop_scale(float(values["drop_scale"]), float(self.curriculum.cfg.easy_height_m))
 
     def _accumulate_logs(self, reward, dones, time_outs, fired, bad) -> None:
         self._iter_reward += reward.sum()

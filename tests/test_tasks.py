@@ -185,6 +185,56 @@ def test_impulse_scale_curriculum_scales_the_sampled_pushes_only():
         env.close()
 
 
+def test_drop_scale_grows_with_landings_and_refuses_bad_settings():
+    c = curriculum("drop_scale")
+    cfg = c.cfg
+    assert c.signal == "episode_survival" and c.values() == {"drop_scale": pytest.approx(cfg.start)}
+    c.on_iteration_end(0.0, {"episode_survival": cfg.promote_at, "push_survival": None})
+    c.on_iteration_end(0.0, {"episode_survival": None, "push_survival": None})  # no episode ended: unchanged
+    assert c.scale == pytest.approx(cfg.start + cfg.step)
+    c.on_iteration_end(0.0, {"episode_survival": 0.0, "push_survival": None})
+    assert c.scale == pytest.approx(cfg.start)
+    d = curriculum("drop_scale")
+    d.load_state_dict({"name": "drop_scale", "iteration": 3, "drop_scale": 0.4})
+    assert d.values() == {"drop_scale": pytest.approx(0.4)}
+    with pytest.raises(ValueError, match="is for 'impulse_scale'"):
+        d.load_state_dict({"name": "impulse_scale", "iteration": 3, "impulse_scale": 0.4})
+    with pytest.raises(ValueError, match="max=1.5 would make drops harder"):
+        build_curriculum(OmegaConf.merge(cfg, {"max": 1.5}))
+    with pytest.raises(ValueError, match="easy_height_m=0.0"):
+        build_curriculum(OmegaConf.merge(cfg, {"easy_height_m": 0.0}))
+
+
+def test_drop_scale_eases_the_training_drops_only():
+    env = make_small_env("task=aerial", "robot=none", "curriculum=drop_scale", num_envs=64)
+    try:
+        start = env.cfg.task.start
+        (h_lo, h_hi), (a_lo, a_hi) = start.height_m, start.angle_deg
+        easy = float(env.cfg.curriculum.easy_height_m)
+        for s in (0.05, 0.5, 1.0):
+            env.curriculum.scale = s
+            env._apply_curriculum()
+            qpos, _, _ = env.start.sample(64)
+            h = qpos[:, 2]
+            assert ((h >= easy + s * (h_lo - easy) - 1e-5) & (h <= easy + s * (h_hi - easy) + 1e-5)).all(), (s, h)
+            # tilt of body z from world z = the drop angle (the yaw is about world z)
+            tilt = torch.rad2deg(torch.arccos((1 - 2 * (qpos[:, 4] ** 2 + qpos[:, 5] ** 2)).clamp(-1, 1)))
+            assert ((tilt >= s * a_lo - 1e-3) & (tilt <= s * a_hi + 1e-3)).all(), (s, tilt)
+        env.curriculum.scale = 0.05
+        env._apply_curriculum()
+        qpos, _, _ = env.start.sample(2, height_m=torch.tensor([2.0, 2.0]), angle_deg=torch.tensor([105.0, 105.0]))
+        assert torch.allclose(qpos[:, 2], torch.tensor(2.0))  # an evaluation drop is not eased
+        tilt = torch.rad2deg(torch.arccos((1 - 2 * (qpos[:, 4] ** 2 + qpos[:, 5] ** 2)).clamp(-1, 1)))
+        assert torch.allclose(tilt, torch.tensor(105.0), atol=1e-3)
+    finally:
+        env.close()
+
+
+def test_drop_scale_on_a_task_that_does_not_drop_is_refused():
+    with pytest.raises(ValueError, match="drop_scale needs task.start.kind: drop"):
+        make_small_env("task=balance", "robot=none", "curriculum=drop_scale")
+
+
 def test_curriculum_drives_the_commands():
     env = make_small_env("task=turn", "stage=2", "robot=none")
     try:

@@ -33,12 +33,23 @@ class StartStates:
         if axis not in ("x", "y"):
             raise ValueError(f"task.start.axis must be x|y, got {axis!r}")
         self.axis = torch.tensor([1.0, 0.0, 0.0] if axis == "x" else [0.0, 1.0, 0.0], device=device)
+        # Drop difficulty (curriculum `drop_scale`, ours): None = the task's drops; else (s, easy_height_m)
+        self.drop_ease: tuple[float, float] | None = None
+
+    def set_drop_scale(self, scale: float, easy_height_m: float) -> None:
+        """Ease the sampled drops: angle s·U(angle_deg), height easy + s·(U(height_m) − easy), s in (0, 1]."""
+        if self.kind != "drop":
+            raise ValueError(f"curriculum drop_scale needs task.start.kind: drop, this task starts with {self.kind!r}")
+        if not 0.0 < scale <= 1.0:
+            raise ValueError(f"drop_scale must be in (0, 1], got {scale}")
+        self.drop_ease = (float(scale), float(easy_height_m))
 
     def _uniform(self, lo_hi, n: int) -> torch.Tensor:
         return uniform(lo_hi, n, self.generator, self.device)
 
     def sample(self, n: int, height_m: torch.Tensor | None = None, angle_deg: torch.Tensor | None = None):
-        """→ `(qpos [n, nq], qvel [n, nv], yaw [n])`. `height_m`/`angle_deg` fix the drop (evaluation)."""
+        """→ `(qpos [n, nq], qvel [n, nv], yaw [n])`. `height_m`/`angle_deg` fix the drop (evaluation; a
+        fixed value is never eased by `set_drop_scale`)."""
         cfg = self.cfg
         qpos = self.qpos0.expand(n, -1).clone()
         yaw = torch.deg2rad(self._uniform(cfg.get("yaw_deg", [-180.0, 180.0]), n))
@@ -50,8 +61,13 @@ class StartStates:
             qpos[:, 2] = self.nominal_height + float(cfg.get("clearance_m", 0.0))
         else:
             h = self._uniform(cfg.height_m, n) if height_m is None else torch.as_tensor(height_m, device=self.device).float()
+            if height_m is None and self.drop_ease is not None:
+                scale, easy = self.drop_ease
+                h = easy + scale * (h - easy)
             if angle_deg is None:
                 angle = random_sign(n, self.generator, self.device) * torch.deg2rad(self._uniform(cfg.angle_deg, n))
+                if self.drop_ease is not None:
+                    angle = self.drop_ease[0] * angle
             else:
                 angle = torch.deg2rad(torch.as_tensor(angle_deg, device=self.device).float())
             tilt = quat_from_axis_angle(self.axis.expand(n, 3), angle)

@@ -1,0 +1,22 @@
+# Landing-driven drop difficulty for the aerial task (ours: the paper trains aerial without a curriculum).
+#   python -m tailwarp experiment=paper_aerial robot=viperx curriculum=drop_scale
+# Why (session 8): no aerial policy trained on the paper's drops lands, and none survives even an upright
+# drop from 0.45 m (scripts/diagnose_landing.py --heights 0.45,0.6,0.9 --angles 0,20: a thigh or a shank
+# touches 0.0–0.14 s after the feet, for the bare robot and the ViperX alike). Every training drop ends at
+# its first non-foot contact, within ~0.05 s of touch-down, so PPO never sees a landing to learn from
+# (Episode_Termination/time_out stayed 0 in sessions 4–7). As impulse_scale does for balance, this starts
+# easy and grows with success:
+#   training drop angle  = s · U(task.start.angle_deg)
+#   training drop height = easy_height_m + s · (U(task.start.height_m) − easy_height_m)
+# so s = 1 is the paper's 1.5–2.25 m × 90–120°. The evaluation's drops are fixed and never scaled.
+# Logged as Curriculum/drop_scale.
+name: drop_scale
+start: 0.05           # ~5° from ~0.5 m at first
+max: 1.0              # the paper's drops
+step: 0.01
+easy_height_m: 0.45   # trunk height at s -> 0: the feet ~0.15 m above the floor, upright
+# episode_survival: the fraction of the iteration's ended episodes that ended by time-out, i.e. drops
+# that stayed on the feet (with the trunk above the floor) for the whole 3 s episode.
+signal: episode_survival
+promote_at: 0.6
+demote_below: 0.3     # null: never shrink
