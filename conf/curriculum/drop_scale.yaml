@@ -13,10 +13,10 @@
 name: drop_scale
 start: 0.05           # ~5° from ~0.5 m at first
 max: 1.0              # the paper's drops
-step: 0.01
+step: 0.02
 easy_height_m: 0.45   # trunk height at s -> 0: the feet ~0.15 m above the floor, upright
 # episode_survival: the fraction of the iteration's ended episodes that ended by time-out, i.e. drops
 # that stayed on the feet (with the trunk above the floor) for the whole 3 s episode.
 signal: episode_survival
-promote_at: 0.6
-demote_below: 0.3     # null: never shrink
+promote_at: 0.5
+demote_below: 0.25    # null: never shrink
