@@ -19,6 +19,8 @@ E="$PY -m tailwarp mode=eval device=cpu"
 T2="[2.5,3.0]"
 commands=(
   "$E task=aerial checkpoint=[$Z/aerial-none,$Z/aerial-widowx,$Z/aerial-viperx] out=$C/aerial"
+  # eased drops (lower, less tilted: what the drop_scale curriculum trains up to), to see landings below the paper's grid
+  "$E task=aerial checkpoint=[$Z/aerial-none,$Z/aerial-widowx,$Z/aerial-viperx] +eval.aerial.heights_m=[1.0,1.25,1.5] +eval.aerial.angles_deg=[45,60,75,90] out=$C/aerial_eased"
   "$E task=balance checkpoint=[$Z/balance-none,$Z/balance-widowx] out=$C/balance"
   "$E task=balance checkpoint=[$Z/balance-none,$Z/balance-widowx] +eval.actions=sample out=$C/balance_sample"
   "$E task=turn stage=2 checkpoint=[$Z/turn-none,$Z/turn-widowx] out=$C/turn"

@@ -26,7 +26,8 @@ def test_landing_diagnosis_agrees_with_the_evaluation_and_the_what_if_holds_the_
     for r in rows:
         assert r["landing"] == by_cell[(r["height_m"], r["angle_deg"])]  # the evaluation's verdict
         assert r["feet_at_s"] is not None and 0.3 < r["feet_at_s"] < 0.8  # a 1.5 m drop lasts ~0.5 s
-        assert r["nonfoot_at_s"] is not None and r["nonfoot_bodies"]
+        if not r["landing"]:  # a failed drop has a first non-foot contact to report
+            assert r["nonfoot_at_s"] is not None and r["nonfoot_bodies"]
         assert r["landing"] <= r["landing_arm_may_touch"]  # allowing arm contacts can only help
     held = dl.run(ZOO, 0.25, settings)
     # the what-if changes every drop; where the policy touches down most tilted (session 5's ViperX:

@@ -2,12 +2,13 @@ mode: train
 device: cuda
 num_envs: 8192
 max_iterations: 3000
-time_budget_s: 505.0
+time_budget_s: 180.0
 env_compile: true
+spread_episode_starts: false
 seed: 0
-run_root: /work/main/runs
-init_from: null
-resume: true
+run_root: /work/main/runs_drop
+init_from: runs_cpuinit/aerial/none/stage1/20261213-142918-seed0/model_300.pt
+resume: false
 checkpoint: null
 out: null
 eval: {}
@@ -94,6 +95,13 @@ task:
         k:
           air: 0.0
           ground: -150.0
+      arm_clearance:
+        fn: arm_floor_clearance
+        k:
+          air: -1000.0
+          ground: -1000.0
+        params:
+          height_m: 0.25
   name: aerial
   max_iterations:
     '1': 1500
@@ -177,7 +185,14 @@ stage:
   index: 1
   init_from: null
 curriculum:
-  name: none
+  name: drop_scale
+  start: 0.05
+  max: 1.0
+  step: 0.02
+  easy_height_m: 0.45
+  signal: episode_survival
+  promote_at: 0.5
+  demote_below: 0.25
 agent:
   num_steps_per_env: 24
   save_interval: 25
