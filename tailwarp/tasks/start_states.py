@@ -6,6 +6,8 @@
 - `kind: drop` (aerial): trunk height U(height_m), rotated by U(angle_deg) about the body axis
   `axis` (`y`: a pitch, the default; `x`: a roll about the body's long axis) with a random sign, then a yaw
   U(yaw_deg) about world z; joints nominal; at rest (zero velocity), as the paper's drops.
+  `set_drop_scale` (curriculum `drop_scale`, ours) eases the sampled drops toward an upright one from
+  a low height; drops given as fixed values (the evaluation's) are never eased.
 """
 
 from __future__ import annotations
