@@ -7,7 +7,9 @@ Bar panels, one bar per robot, ours beside the paper's where the paper gives a n
 - balance: survival over the impulse grid, with mean and with sampled actions (`compare/balance`,
   `compare/balance_sample`);
 - turn: falls in the 8 episodes of a 135° turn per commanded speed (`compare/turn_repeats`), and the
-  push-out of every episode without a fall against the speed it ran before the command (a scatter).
+  push-out of every episode without a fall against the speed it ran before the command (a scatter),
+  under the friction bound on any body's push-out, v²/(2·mu·g) (tailwarp.eval.metrics.
+  pushout_friction_brackets, mu the floor's friction of conf/sim/default.yaml; scripts/pushout_bound.py).
 The paper's numbers are tailwarp.eval.results.PAPER. A panel whose folder is missing is left out.
 """
 
@@ -17,9 +19,18 @@ import argparse
 import json
 from pathlib import Path
 
+from omegaconf import OmegaConf
+
+from tailwarp.eval.metrics import pushout_friction_brackets
 from tailwarp.eval.results import PAPER
 
 ROBOTS = ("none", "widowx", "viperx")
+SIM_CONF = Path(__file__).resolve().parents[1] / "conf" / "sim" / "default.yaml"
+
+
+def floor_friction() -> float:
+    """The floor's friction every shipped policy was trained and evaluated with (conf/sim/default.yaml)."""
+    return float(OmegaConf.load(SIM_CONF).floor_friction)
 
 
 def load(compare: Path, name: str) -> dict[str, dict]:
@@ -71,17 +82,22 @@ def panels(compare: Path) -> list[dict]:
         if points:
             out.append({"title": "turn 135°: push-out vs speed run (episodes without a fall)",
                         "ylabel": "push-out (m)", "xlabel": "speed in the 0.5 s before the command (m/s)",
-                        "points": points, "paper": PAPER["turn"]["pushout_max_m_4.5"]})
+                        "points": points, "paper": PAPER["turn"]["pushout_max_m_4.5"], "mu": floor_friction()})
     return out
 
 
 def _scatter(ax, p) -> None:
-    """Push-out against the speed run; the paper's two points at 4.5 m/s as open markers."""
+    """Push-out against the speed run; the paper's two points at 4.5 m/s as open markers; the friction bound."""
     for k, r in enumerate(dict.fromkeys(g for g, _, _ in p["points"])):
         xs, ys = zip(*[(v, d) for g, v, d in p["points"] if g == r])
         ax.scatter(xs, ys, s=18, color=f"C{k}", label=f"ours, {r}")
         if r in p["paper"]:
             ax.scatter([4.5], [p["paper"][r]], s=60, facecolors="none", edgecolors=f"C{k}", label=f"paper, {r}")
+    # no body, arm or not, is pushed out less than a point mass braking at mu·g (within 0.02 m at 135°)
+    lo, hi = min(v for _, v, _ in p["points"]), max([v for _, v, _ in p["points"]] + [4.5])
+    vs = [lo + (hi - lo) * i / 50 for i in range(51)]
+    ax.plot(vs, [pushout_friction_brackets(v, p["mu"])[1] for v in vs], "k--", lw=1,
+            label=f"friction bound, mu = {p['mu']:g}")
     ax.set_xlabel(p["xlabel"])
     ax.legend(fontsize=7, loc="upper left")
 

@@ -28,6 +28,8 @@ import math
 
 import torch
 
+from tailwarp.eval.metrics import pushout_friction_brackets
+
 G = 9.81
 
 
@@ -67,12 +69,6 @@ def min_pushout(v: float, mu: float = 0.8, turn_deg: float = 135.0, horizon_s: f
     raise AssertionError("unreachable")
 
 
-def brackets(v: float, mu: float, turn_deg: float) -> tuple[float, float]:
-    """(below, above): (v·sin(turn))² / (2·mu·g) and v² / (2·mu·g), in m."""
-    a = mu * G
-    return (v * math.sin(math.radians(turn_deg))) ** 2 / (2 * a), v * v / (2 * a)
-
-
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--speeds", default="2.5,3.0,3.5,4.5", help="m/s, comma-separated")
@@ -86,7 +82,7 @@ def main() -> None:
     print("| speed (m/s) | smallest push-out (m) | below: across-heading stop (m) | above: straight stop (m) |")
     print("|---|---|---|---|")
     for v in (float(x) for x in args.speeds.split(",")):
-        lo, hi = brackets(v, args.mu, args.turn_deg)
+        lo, hi = pushout_friction_brackets(v, args.mu, args.turn_deg, G)
         best = min_pushout(v, args.mu, args.turn_deg, args.horizon, restarts=args.restarts, iters=args.iters)
         print(f"| {v:g} | {best:.2f} | {lo:.2f} | {hi:.2f} |", flush=True)
 

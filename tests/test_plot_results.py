@@ -8,6 +8,9 @@ from pathlib import Path
 
 import pytest
 
+from omegaconf import OmegaConf
+
+from tailwarp.eval.metrics import pushout_friction_brackets
 from tailwarp.eval.results import PAPER
 from envtools import load_script
 
@@ -40,6 +43,11 @@ def test_bars_are_the_shipped_metrics_and_the_papers(tmp_path):
     scatter = [p for p in pr.panels(tmp_path / "t") if "points" in p]
     assert len(scatter) == 1 and scatter[0]["points"] == [("widowx", 3.1, 2.0)]
     assert scatter[0]["paper"]["widowx"] == PAPER["turn"]["pushout_max_m_4.5"]["widowx"]
+    # the friction bound drawn under the points uses the floor's friction every policy ran on
+    assert scatter[0]["mu"] == OmegaConf.load(REPO / "conf" / "sim" / "default.yaml").floor_friction
+    # every shipped episode lies above the bound (a point below it would mean a wrong metric or bound)
+    for _, v, d in ps["turn 135°:push-out (m)"]:
+        assert d >= pushout_friction_brackets(v, scatter[0]["mu"])[0]
     pr.plot(tmp_path / "t", tmp_path / "t.png")
     out = tmp_path / "fig.png"
     pr.plot(COMPARE, out)

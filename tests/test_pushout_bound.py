@@ -9,7 +9,7 @@ import pytest
 import torch
 from envtools import load_script
 
-from tailwarp.eval.metrics import distance_to_ray
+from tailwarp.eval.metrics import distance_to_ray, pushout_friction_brackets
 
 pb = load_script("pushout_bound")
 
@@ -23,7 +23,7 @@ def test_distance_matches_the_evaluations_definition():
 
 
 def test_bound_lies_between_its_brackets_and_scales_as_v_squared_over_mu():
-    lo, hi = pb.brackets(3.0, 0.8, 135.0)
+    lo, hi = pushout_friction_brackets(3.0, 0.8, 135.0)
     assert lo == pytest.approx(0.5 * hi)  # sin²(135°) = 1/2
     best = pb.min_pushout(3.0, 0.8, restarts=8, iters=400)
     assert lo - 1e-6 <= best <= hi + 0.01, (lo, best, hi)

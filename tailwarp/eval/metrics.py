@@ -127,6 +127,17 @@ def pushout_max_m(t, xy, t_cmd: float, heading_after_rad: float, t_end: float | 
     return float(distance_to_ray(pts, p_cmd, heading_after_rad).max())
 
 
+def pushout_friction_brackets(speed_mps: float, mu: float, turn_deg: float = 135.0, g: float = 9.81) -> tuple[float, float]:
+    """(below, above) bounds on the push-out (m) of a point mass running at ``speed_mps`` when a turn of
+    ``turn_deg`` is commanded, on a floor of friction ``mu`` (horizontal acceleration at most mu·g):
+    below, the velocity across the new heading, v·sin(turn), must be brought to 0, which takes
+    (v·sin(turn))² / (2·mu·g) of distance across it; above, braking straight to a stop takes
+    v² / (2·mu·g), and a mass at rest is pushed out no further. scripts/pushout_bound.py finds the
+    smallest push-out between them (at 135° it is within 0.02 m of the upper one)."""
+    a = mu * g
+    return (speed_mps * math.sin(math.radians(turn_deg))) ** 2 / (2 * a), speed_mps ** 2 / (2 * a)
+
+
 def _heading_progress(t, yaw, t_cmd: float, heading_target_rad: float):
     """Fraction of the heading change done: ``(yaw(t) - yaw(t_cmd)) / (target - yaw(t_cmd))``."""
     t = _check_t(t)
