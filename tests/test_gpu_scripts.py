@@ -104,3 +104,9 @@ def test_train_round_runs_a_variant_in_its_own_run_root(tmp_path):
     res = subprocess.run(["bash", str(REPO / "scripts/gpu/train_round.sh"), "aerial:viperx:1:10:run_root=a/b"], cwd=REPO,
                          env=env, capture_output=True, text=True)
     assert res.returncode == 2 and "plain folder name" in res.stderr
+    # a name the device would not keep between calls is refused too, and runs_* is git-ignored
+    res = subprocess.run(["bash", str(REPO / "scripts/gpu/train_round.sh"), "aerial:viperx:1:10:run_root=drop"], cwd=REPO,
+                         env=env, capture_output=True, text=True)
+    assert res.returncode == 2 and "runs_<something>" in res.stderr
+    if (REPO / ".git").exists():
+        assert subprocess.run(["git", "check-ignore", "-q", "runs_drop/aerial"], cwd=REPO).returncode == 0

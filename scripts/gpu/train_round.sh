@@ -4,7 +4,7 @@
 #   BUDGET=480 NUM_ENVS=4096 bash scripts/gpu/train_round.sh task:robot:stage:iterations[:override,override] ...
 # (a list or dict value keeps its commas: turn:widowx:2:3000:agent.actor.distribution_cfg.std_range=[1e-6,1.0],env_compile=true,
 #  'curriculum.gate={term:lin_vel,min_step_mean:0.8}'; quote a job holding {...}, or bash splits it)
-# A job's own `run_root=NAME` (a plain folder name, no /) puts its run in NAME next to RUN_ROOT, so that two
+# A job's own `run_root=NAME` (a plain folder name runs_<something>, no /) puts its run in NAME next to RUN_ROOT, so that two
 # variants of one task/robot/stage can train side by side (aerial:viperx:1:3000:run_root=runs_armclear,...);
 # its pack comes back as run-<task>-<robot>-stage<k>--NAME.tgz and UNPACK puts it back there.
 # Every run stops at its max_iterations or after BUDGET seconds of training (time_budget_s: a clean stop
@@ -23,6 +23,10 @@ job_root() {  # the run root of a job: RUN_ROOT, or NAME next to it for a job ho
   name=$(grep -oE '(^|[,:])run_root=[^,]*' <<< "$1" | tail -n 1 | sed -E 's/^[,:]?run_root=//')
   if [ -z "$name" ]; then echo "$RUN_ROOT"; return; fi
   case "$name" in */*) echo "[round] error: a job's run_root must be a plain folder name, got $name" >&2; return 1;; esac
+  # The device keeps the git-ignored folders of its copy between calls and deletes what this checkout
+  # lacks and does not ignore: a run root outside .gitignore's /runs_*/ is gone by the next round, whose
+  # jobs then start afresh (session 9 lost a round of three resumes to it).
+  case "$name" in runs_?*) ;; *) echo "[round] error: a job's run_root must be named runs_<something> (git-ignored, so the device keeps it between calls), got $name" >&2; return 1;; esac
   echo "$(dirname "$RUN_ROOT")/$name"
 }
 seen=" "
