@@ -45,7 +45,7 @@ demo: install
 	$(PY) -m tailwarp mode=play task=turn robot=none stage=2 device=cpu out=runs/demo/play
 	@echo "figures, metrics and videos: runs/demo/ (turn/, aerial/ and balance/: results.md and figures; play/aerial_viperx.mp4, play/turn_none.mp4)"
 
-# `make zoo-eval`: every evaluation behind README "Results" again, from runs/zoo/ (CPU, ~8 minutes on 2 cores).
+# `make zoo-eval`: every evaluation behind README "Results" again, from runs/zoo/ (CPU, ~10 minutes on 2 cores).
 zoo-eval: install
 	PY=$(PY) bash scripts/eval_zoo.sh
 

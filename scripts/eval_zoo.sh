@@ -2,7 +2,7 @@
 # Every evaluation behind README "Results", from the shipped policies in runs/zoo/, on the CPU:
 # each policy's runs/zoo/<task>-<robot>/eval/, the comparisons in runs/zoo/compare/, and the summary
 # figure docs/figures/results-vs-paper.png (scripts/plot_results.py).
-#   bash scripts/eval_zoo.sh            (make zoo-eval; 8 minutes on 2 cores)
+#   bash scripts/eval_zoo.sh            (make zoo-eval; ~11 minutes on 2 cores)
 #   DRY_RUN=1 bash scripts/eval_zoo.sh  prints the commands only
 #   ZOO=/tmp/zoo_new FIGURE=/tmp/zoo_new/results.png bash scripts/eval_zoo.sh  evaluates candidates
 #   before they replace runs/zoo (FIGURE defaults to docs/figures/results-vs-paper.png)
@@ -21,6 +21,8 @@ commands=(
   "$E task=aerial checkpoint=[$Z/aerial-none,$Z/aerial-widowx,$Z/aerial-viperx] out=$C/aerial"
   # eased drops (lower, less tilted: what the drop_scale curriculum trains up to), to see landings below the paper's grid
   "$E task=aerial checkpoint=[$Z/aerial-none,$Z/aerial-widowx,$Z/aerial-viperx] +eval.aerial.heights_m=[1.0,1.25,1.5] +eval.aerial.angles_deg=[45,60,75,90] out=$C/aerial_eased"
+  # the paper's ranges on a finer grid (7 heights x 5 angles, 1.5-2.25 m x 90-120 deg): is a landing rate a grid's luck?
+  "$E task=aerial checkpoint=[$Z/aerial-none,$Z/aerial-widowx,$Z/aerial-viperx] +eval.aerial.heights_m=[1.5,1.625,1.75,1.875,2.0,2.125,2.25] +eval.aerial.angles_deg=[90,97.5,105,112.5,120] out=$C/aerial_dense"
   "$E task=balance checkpoint=[$Z/balance-none,$Z/balance-widowx] out=$C/balance"
   "$E task=balance checkpoint=[$Z/balance-none,$Z/balance-widowx] +eval.actions=sample out=$C/balance_sample"
   "$E task=turn stage=2 checkpoint=[$Z/turn-none,$Z/turn-widowx] out=$C/turn"

@@ -44,3 +44,4 @@ def test_eval_zoo_evaluates_a_candidate_zoo_elsewhere(tmp_path):
     assert f"checkpoint={cand}/aerial-none out={cand}/aerial-none/eval" in res.stdout
     assert f"out={cand}/compare/aerial" in res.stdout
     assert f"+eval.aerial.angles_deg=[45,60,75,90] out={cand}/compare/aerial_eased" in res.stdout
+    assert f"+eval.aerial.angles_deg=[90,97.5,105,112.5,120] out={cand}/compare/aerial_dense" in res.stdout

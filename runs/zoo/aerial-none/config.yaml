@@ -2,13 +2,13 @@ mode: train
 device: cuda
 num_envs: 8192
 max_iterations: 3000
-time_budget_s: 180.0
+time_budget_s: 380.0
 env_compile: true
 spread_episode_starts: false
 seed: 0
 run_root: /work/main/runs_drop
-init_from: runs_cpuinit/aerial/none/stage1/20261213-142918-seed0/model_300.pt
-resume: false
+init_from: null
+resume: true
 checkpoint: null
 out: null
 eval: {}
