@@ -163,7 +163,8 @@ class ImpulseScale(SurvivalScale):
 
 class DropScale(SurvivalScale):
     """Aerial: training drops are eased by `drop_scale` s (tailwarp.tasks.start_states): the drop angle
-    is s·U(angle_deg) and the height easy_height_m + s·(U(height_m) − easy_height_m). Evaluation drops
+    is s·U(angle_deg) and the height easy_height_m + s·(U(height_m) − easy_height_m), with s drawn per
+    drop from U(min(per_drop_min, s), s) when `per_drop_min` is set. Evaluation drops
     (fixed height and angle) are not scaled. Signal: `episode_survival`, which in the aerial task is
     the fraction of drops that reached the time-out on the feet (every other end is a failure)."""
 
@@ -176,6 +177,9 @@ class DropScale(SurvivalScale):
             raise ValueError(f"curriculum drop_scale: max={cfg.max} would make drops harder than the task's ranges; need <= 1")
         if float(cfg.easy_height_m) <= 0.0:
             raise ValueError(f"curriculum drop_scale: easy_height_m={cfg.easy_height_m} must be > 0")
+        low = cfg.get("per_drop_min")
+        if low is not None and not 0.0 < float(low) <= 1.0:
+            raise ValueError(f"curriculum drop_scale: per_drop_min={low} must be in (0, 1] or null")
 
 
 CURRICULA = {c.name: c for c in (Curriculum, IterationSigmoid, RewardStep, ImpulseScale, DropScale)}

@@ -256,7 +256,9 @@ class TailwarpEnv(VecEnv):
                                  f"{self.cfg.task.name!r} has no task.events.impulse")
             self.events.magnitude_scale = float(values["impulse_scale"])
         if "drop_scale" in values:
-            self.start.set_drop_scale(float(values["drop_scale"]), float(self.curriculum.cfg.easy_height_m))
+            low = self.curriculum.cfg.get("per_drop_min")
+            self.start.set_drop_scale(float(values["drop_scale"]), float(self.curriculum.cfg.easy_height_m),
+                                      None if low is None else float(low))
 
     def _accumulate_logs(self, reward, dones, time_outs, fired, bad) -> None:
         self._iter_reward += reward.sum()

@@ -230,6 +230,33 @@ def test_drop_scale_eases_the_training_drops_only():
         env.close()
 
 
+def test_drop_scale_per_drop_min_keeps_easier_drops_in_training():
+    """curriculum.per_drop_min=m: each drop's scale is U(min(m, s), s), so at s = 1 training still sees easier drops."""
+    env = make_small_env("task=aerial", "robot=none", "curriculum=drop_scale", "curriculum.per_drop_min=0.3", num_envs=64)
+    try:
+        start = env.cfg.task.start
+        (h_lo, h_hi), (a_lo, a_hi) = start.height_m, start.angle_deg
+        easy = float(env.cfg.curriculum.easy_height_m)
+        env.curriculum.scale = 1.0
+        env._apply_curriculum()
+        qpos, _, _ = env.start.sample(512)
+        h = qpos[:, 2]
+        tilt = torch.rad2deg(torch.arccos((1 - 2 * (qpos[:, 4] ** 2 + qpos[:, 5] ** 2)).clamp(-1, 1)))
+        assert ((h >= easy + 0.3 * (h_lo - easy) - 1e-5) & (h <= h_hi + 1e-5)).all()
+        assert ((tilt >= 0.3 * a_lo - 1e-3) & (tilt <= a_hi + 1e-3)).all()
+        assert (tilt < 0.6 * a_lo).any() and (tilt > a_lo).any()  # easy and paper-hard drops side by side
+        env.curriculum.scale = 0.2  # below per_drop_min: every drop at s
+        env._apply_curriculum()
+        qpos, _, _ = env.start.sample(256)
+        tilt = torch.rad2deg(torch.arccos((1 - 2 * (qpos[:, 4] ** 2 + qpos[:, 5] ** 2)).clamp(-1, 1)))
+        assert ((tilt >= 0.2 * a_lo - 1e-3) & (tilt <= 0.2 * a_hi + 1e-3)).all()
+    finally:
+        env.close()
+    cfg = curriculum("drop_scale").cfg
+    with pytest.raises(ValueError, match="per_drop_min=1.5"):
+        build_curriculum(OmegaConf.merge(cfg, {"per_drop_min": 1.5}))
+
+
 def test_drop_scale_on_a_task_that_does_not_drop_is_refused():
     with pytest.raises(ValueError, match="drop_scale needs task.start.kind: drop"):
         make_small_env("task=balance", "robot=none", "curriculum=drop_scale")

@@ -20,3 +20,9 @@ easy_height_m: 0.45   # trunk height at s -> 0: the feet ~0.15 m above the floor
 signal: episode_survival
 promote_at: 0.5
 demote_below: 0.25    # null: never shrink
+# null: every training drop at scale s (sessions 8-9). A value m in (0, 1]: each drop draws its own scale
+# from U(min(m, s), s), so easier drops stay in training once s is high. Why: the session-9 ViperX
+# policy, trained at s = 1 for ~140 iterations, lands all 12 of the paper's drops but only 7 of 12
+# eased ones (1.0-1.5 m x 45-90 deg; 10 of 12 in session 8 at s 0.73): it over-rotates drops it no
+# longer sees.
+per_drop_min: null

@@ -35,16 +35,27 @@ class StartStates:
         if axis not in ("x", "y"):
             raise ValueError(f"task.start.axis must be x|y, got {axis!r}")
         self.axis = torch.tensor([1.0, 0.0, 0.0] if axis == "x" else [0.0, 1.0, 0.0], device=device)
-        # Drop difficulty (curriculum `drop_scale`, ours): None = the task's drops; else (s, easy_height_m)
-        self.drop_ease: tuple[float, float] | None = None
+        # Drop difficulty (curriculum `drop_scale`, ours): None = the task's drops; else
+        # (s, easy_height_m, per_drop_min or None)
+        self.drop_ease: tuple[float, float, float | None] | None = None
 
-    def set_drop_scale(self, scale: float, easy_height_m: float) -> None:
-        """Ease the sampled drops: angle s·U(angle_deg), height easy + s·(U(height_m) − easy), s in (0, 1]."""
+    def set_drop_scale(self, scale: float, easy_height_m: float, per_drop_min: float | None = None) -> None:
+        """Ease the sampled drops: angle s'·U(angle_deg), height easy + s'·(U(height_m) − easy), where
+        s' = s (s in (0, 1]), or, with `per_drop_min` m, each drop's own s' ~ U(min(m, s), s)."""
         if self.kind != "drop":
             raise ValueError(f"curriculum drop_scale needs task.start.kind: drop, this task starts with {self.kind!r}")
         if not 0.0 < scale <= 1.0:
             raise ValueError(f"drop_scale must be in (0, 1], got {scale}")
-        self.drop_ease = (float(scale), float(easy_height_m))
+        if per_drop_min is not None and not 0.0 < per_drop_min <= 1.0:
+            raise ValueError(f"drop_scale per_drop_min must be in (0, 1] or null, got {per_drop_min}")
+        self.drop_ease = (float(scale), float(easy_height_m), None if per_drop_min is None else float(per_drop_min))
+
+    def _drop_scales(self, n: int) -> torch.Tensor:
+        """[n] the ease factor s' of each drop (see set_drop_scale)."""
+        scale, _, low = self.drop_ease
+        if low is None or low >= scale:
+            return torch.full((n,), scale, device=self.device)
+        return low + (scale - low) * torch.rand(n, device=self.device, generator=self.generator)
 
     def _uniform(self, lo_hi, n: int) -> torch.Tensor:
         return uniform(lo_hi, n, self.generator, self.device)
@@ -63,13 +74,14 @@ class StartStates:
             qpos[:, 2] = self.nominal_height + float(cfg.get("clearance_m", 0.0))
         else:
             h = self._uniform(cfg.height_m, n) if height_m is None else torch.as_tensor(height_m, device=self.device).float()
-            if height_m is None and self.drop_ease is not None:
-                scale, easy = self.drop_ease
-                h = easy + scale * (h - easy)
+            ease = self._drop_scales(n) if self.drop_ease is not None else None
+            if height_m is None and ease is not None:
+                easy = self.drop_ease[1]
+                h = easy + ease * (h - easy)
             if angle_deg is None:
                 angle = random_sign(n, self.generator, self.device) * torch.deg2rad(self._uniform(cfg.angle_deg, n))
-                if self.drop_ease is not None:
-                    angle = self.drop_ease[0] * angle
+                if ease is not None:
+                    angle = ease * angle
             else:
                 angle = torch.deg2rad(torch.as_tensor(angle_deg, device=self.device).float())
             tilt = quat_from_axis_angle(self.axis.expand(n, 3), angle)
