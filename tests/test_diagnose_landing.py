@@ -30,8 +30,11 @@ def test_landing_diagnosis_agrees_with_the_evaluation_and_the_what_if_holds_the_
             assert r["nonfoot_at_s"] is not None and r["nonfoot_bodies"]
         assert r["landing"] <= r["landing_arm_may_touch"]  # allowing arm contacts can only help
     held = dl.run(ZOO, 0.25, settings)
-    # the what-if changes every drop; where the policy touches down most tilted (session 5's ViperX:
-    # 76° at 120°, but 2° at 90°), holding the arm where the policy swung it keeps more of the rotation
+    # the what-if (the arm frozen from 0.25 s on) changes every drop, and its rows are as complete.
+    # (Whether freezing helps depends on the policy: session 5's ViperX kept more rotation so, session 9's
+    # lands both drops as trained and touches down 3° more tilted at 120° with the arm frozen.)
     assert all(abs(h["tilt_at_feet_deg"] - r["tilt_at_feet_deg"]) > 0.1 for h, r in zip(held, rows))
-    worst = max(range(len(rows)), key=lambda i: rows[i]["tilt_at_feet_deg"])
-    assert held[worst]["tilt_at_feet_deg"] < rows[worst]["tilt_at_feet_deg"]
+    assert [(h["height_m"], h["angle_deg"]) for h in held] == [(1.5, 90.0), (1.5, 120.0)]
+    for h in held:
+        assert h["feet_at_s"] is not None and 0.3 < h["feet_at_s"] < 0.8
+        assert h["landing"] <= h["landing_arm_may_touch"]
