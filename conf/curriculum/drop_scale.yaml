@@ -24,5 +24,6 @@ demote_below: 0.25    # null: never shrink
 # from U(min(m, s), s), so easier drops stay in training once s is high. Why: the session-9 ViperX
 # policy, trained at s = 1 for ~140 iterations, lands all 12 of the paper's drops but only 7 of 12
 # eased ones (1.0-1.5 m x 45-90 deg; 10 of 12 in session 8 at s 0.73): it over-rotates drops it no
-# longer sees.
+# longer sees. A CPU trial (m = 0.3, 150 iterations x 256 worlds from that policy) landed 11 of 12
+# eased drops but only 9 of the paper's 12 (docs/training.md, Session 9).
 per_drop_min: null
