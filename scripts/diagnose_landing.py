@@ -25,15 +25,13 @@ from pathlib import Path
 import mujoco
 import numpy as np
 import torch
-from omegaconf import OmegaConf
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
 from tailwarp.env import make_env  # noqa: E402
 from tailwarp.eval import metrics as M  # noqa: E402
-from tailwarp.eval.policy import build_actor, policy_fn  # noqa: E402
-from tailwarp.eval.protocols import AerialSettings, eval_task_config  # noqa: E402
-from tailwarp.runs import load_policy_checkpoint  # noqa: E402
+from tailwarp.eval.policy import folder_policy  # noqa: E402
+from tailwarp.eval.protocols import AerialSettings, folder_eval_config  # noqa: E402
 
 
 def body_name(mjm, geom: int) -> str:
@@ -70,9 +68,7 @@ def arm_lowest(env) -> torch.Tensor:
 
 
 def run(folder: Path, hold_s: float | None, settings: AerialSettings) -> list[dict]:
-    cfg = OmegaConf.load(folder / "config.yaml")
-    cfg.device = "cpu"
-    cfg, _ = eval_task_config(cfg)
+    cfg = folder_eval_config(folder)
     # no auto-reset at the first body contact: the contact pool is then read consistently after each
     # step (a reset recomputes it for the reset worlds). The landing verdict is unchanged: a drop whose
     # body touches the floor has failed either way.
@@ -80,8 +76,7 @@ def run(folder: Path, hold_s: float | None, settings: AerialSettings) -> list[di
     cells = [(h, a) for h in settings.heights_m for a in settings.angles_deg]
     env = make_env(cfg, num_envs=len(cells))
     try:
-        actor, _ = build_actor(load_policy_checkpoint(folder), cfg, env.get_observations())
-        act = policy_fn(actor)
+        act = folder_policy(folder, cfg, env)
         steps = int(round(settings.horizon_s / env.dt))
         env.max_episode_length = steps + 2
         obs = env.reset_all(start={"height_m": torch.tensor([c[0] for c in cells]),

@@ -23,12 +23,10 @@ import math
 
 import numpy as np
 import torch
-from omegaconf import OmegaConf
 
 from tailwarp.env import make_env
-from tailwarp.eval.policy import arm_action_columns, arm_held, build_actor, policy_fn
-from tailwarp.eval.protocols import TurnSettings, eval_task_config, run_turn
-from tailwarp.runs import load_policy_checkpoint
+from tailwarp.eval.policy import arm_action_columns, arm_held, folder_policy
+from tailwarp.eval.protocols import TurnSettings, folder_eval_config, run_turn
 from tailwarp.terms.rewards import action_smoothness, joint_vel_sq, torque_sq
 
 PENALTIES = (("joint_velocity", joint_vel_sq), ("torque", torque_sq), ("smoothness", action_smoothness))
@@ -46,14 +44,11 @@ def arm_lateral_m(env) -> torch.Tensor:
 
 
 def run(folder: str, speeds: list[float], repeats: int, hold_arm: bool) -> list[dict]:
-    cfg = OmegaConf.load(f"{folder}/config.yaml")
-    cfg.device = "cpu"
-    cfg, _ = eval_task_config(cfg)
+    cfg = folder_eval_config(folder)
     s = TurnSettings(speeds_mps=tuple(speeds), repeats=repeats)
     env = make_env(cfg, num_envs=len(speeds) * repeats)
     try:
-        actor, _ = build_actor(load_policy_checkpoint(folder), cfg, env.get_observations())
-        act = policy_fn(actor)
+        act = folder_policy(folder, cfg, env)
         if hold_arm:
             act = arm_held(act, arm_action_columns(env))
         lateral, penalties = [], []

@@ -22,13 +22,11 @@ import math
 
 import numpy as np
 import torch
-from omegaconf import OmegaConf
 
 from tailwarp.env import make_env
 from tailwarp.eval import metrics as M
-from tailwarp.eval.policy import build_actor, policy_fn
-from tailwarp.eval.protocols import TurnSettings, eval_task_config, run_turn
-from tailwarp.runs import load_policy_checkpoint
+from tailwarp.eval.policy import folder_policy
+from tailwarp.eval.protocols import TurnSettings, folder_eval_config, run_turn
 
 
 def timing(t, xy, yaw, t_cmd: float, heading_after_rad: float, ends_deg: float) -> dict:
@@ -52,16 +50,13 @@ def timing(t, xy, yaw, t_cmd: float, heading_after_rad: float, ends_deg: float) 
 
 
 def run(folder: str, speeds: list[float], repeats: int) -> list[dict]:
-    cfg = OmegaConf.load(f"{folder}/config.yaml")
-    cfg.device = "cpu"
-    cfg, _ = eval_task_config(cfg)
+    cfg = folder_eval_config(folder)
     ends = cfg.task.sections.get("turn_ends_deg")
     ends_deg = 180.0 if ends is None else float(ends)  # open section: never ends within the episode
     s = TurnSettings(speeds_mps=tuple(speeds), repeats=repeats)
     env = make_env(cfg, num_envs=len(speeds) * repeats)
     try:
-        actor, _ = build_actor(load_policy_checkpoint(folder), cfg, env.get_observations())
-        traces, _ = run_turn(env, policy_fn(actor), s)
+        traces, _ = run_turn(env, folder_policy(folder, cfg, env), s)
     finally:
         env.close()
     rows = []

@@ -37,3 +37,25 @@ def test_shipped_policy_runs_one_evaluation_episode(folder, tmp_path, compose_cf
     metrics = json.loads((out / "metrics.json").read_text())
     assert metrics["task"] == task and metrics["robot"] == robot
     assert metrics["checkpoint"].endswith("policy.pt")
+
+
+def test_folder_eval_config_and_policy_load_a_shipped_folder(tmp_path):
+    """The diagnosis scripts' loader: a zoo folder's config on the CPU with the constraint rules off, and
+    its policy acting in an env built from that config; a folder without config.yaml is named."""
+    import torch
+
+    from tailwarp.env import make_env
+    from tailwarp.eval.policy import folder_policy
+    from tailwarp.eval.protocols import folder_eval_config
+
+    folder = REPO / "runs" / "zoo" / "aerial-viperx"
+    cfg = folder_eval_config(folder)
+    assert cfg.device == "cpu" and cfg.sim.max_bad_fraction == 1.0
+    env = make_env(cfg, num_envs=2)
+    try:
+        a = folder_policy(folder, cfg, env)(env.get_observations())
+        assert a.shape == (2, env.num_actions) and torch.isfinite(a).all()
+    finally:
+        env.close()
+    with pytest.raises(FileNotFoundError, match="no config.yaml"):
+        folder_eval_config(tmp_path)

@@ -219,6 +219,15 @@ def policy_fn(actor, stochastic: bool = False):
     return act
 
 
+def folder_policy(folder, cfg, env, stochastic: bool = False):
+    """The policy (``obs -> actions``, :func:`policy_fn`) of a run or zoo folder's checkpoint, sized to
+    ``env``'s observations."""
+    from tailwarp.runs import load_policy_checkpoint
+
+    actor, _ = build_actor(load_policy_checkpoint(folder), cfg, env.get_observations())
+    return policy_fn(actor, stochastic)
+
+
 def arm_action_columns(env) -> torch.Tensor:
     """The arm joints' indices in the env's action vector (empty for the robot without an arm, or with
     ``robot.arm_locked``, whose actions are the legs' only)."""

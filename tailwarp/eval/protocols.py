@@ -176,6 +176,21 @@ def eval_task_config(cfg):
     return cfg, sorted(set(names))
 
 
+def folder_eval_config(folder):
+    """The evaluation config of a run or zoo folder: its ``config.yaml`` on the CPU, through
+    :func:`eval_task_config` (constraint rules off). Used by the diagnosis scripts."""
+    from pathlib import Path
+
+    from omegaconf import OmegaConf
+
+    path = Path(folder) / "config.yaml"
+    if not path.is_file():
+        raise FileNotFoundError(f"{folder}: no config.yaml (expected a run folder or a runs/zoo/<task>-<robot>/ folder)")
+    cfg = OmegaConf.load(path)
+    cfg.device = "cpu"
+    return eval_task_config(cfg)[0]
+
+
 # --------------------------------------------------------------------------------------------- rollout
 STATE_KEYS = ("base_pos_w", "base_yaw", "tilt_rad", "foot_contact", "nonfoot_contact")
 
