@@ -1,0 +1,58 @@
+"""experiment=turn_arm_free: Table I's motion penalties as the paper's in the run section, the legs' only
+in the turn section (conf/experiment/turn_arm_free.yaml)."""
+
+from __future__ import annotations
+
+from types import SimpleNamespace
+
+import torch
+from conftest import compose
+from omegaconf import OmegaConf
+
+from tailwarp.config import validate_config
+from tailwarp.managers import RewardManager
+
+SECTIONS = ["run", "turn"]
+
+
+def _fake_env(n: int = 3, legs: int = 12, arm: int = 6):
+    g = torch.Generator().manual_seed(0)
+    d = legs + arm
+    return SimpleNamespace(
+        device=torch.device("cpu"), num_envs=n,
+        all_ids=torch.arange(d), leg_ids=torch.arange(legs), arm_ids=torch.arange(legs, d),
+        state=SimpleNamespace(joint_vel=torch.randn(n, d, generator=g), torque=torch.randn(n, d, generator=g),
+                              joint_pos=torch.randn(n, d, generator=g)),
+        nominal_joint_pos=torch.zeros(d),
+        q_des=torch.randn(n, d, generator=g), q_des_prev=torch.randn(n, d, generator=g),
+    )
+
+
+def _general_penalty(cfg, env, section: int, legs_only: bool = False) -> torch.Tensor:
+    """reward_factor·r_neg_gen per world in one section (additive combine, general block only)."""
+    rewards = OmegaConf.create({"reward_factor": 1.0, "combine": "additive",
+                                "general": OmegaConf.to_container(cfg.task.rewards.general)})
+    if legs_only:  # the paper's terms on the legs only: what turn_arm_free must leave in the turn section
+        for spec in rewards.general.values():
+            if spec.fn in ("joint_vel_sq", "torque_sq", "action_smoothness"):
+                spec.params = {"joints": "legs"}
+    rm = RewardManager(env, rewards, SECTIONS)
+    masks = torch.zeros(env.num_envs, len(SECTIONS))
+    masks[:, section] = 1.0
+    return rm.compute(masks)
+
+
+def test_turn_arm_free_frees_the_arm_in_the_turn_section_only():
+    paper = compose("experiment=paper_turn_stage2", "robot=widowx")
+    free = compose("experiment=turn_arm_free", "robot=widowx")
+    validate_config(free)
+    env = _fake_env()
+    run, turn = SECTIONS.index("run"), SECTIONS.index("turn")
+    assert torch.allclose(_general_penalty(free, env, run), _general_penalty(paper, env, run))
+    assert torch.allclose(_general_penalty(free, env, turn), _general_penalty(paper, env, turn, legs_only=True))
+    # the arm's share is real: in the turn section the paper's penalty is larger than the preset's
+    assert (_general_penalty(paper, env, turn) < _general_penalty(free, env, turn) - 1e-3).all()
+    # nothing else differs from paper_turn_stage2
+    a, b = OmegaConf.to_container(free), OmegaConf.to_container(paper)
+    a["task"]["rewards"].pop("general"), b["task"]["rewards"].pop("general")
+    assert a == b
