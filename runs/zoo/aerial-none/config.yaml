@@ -2,7 +2,7 @@ mode: train
 device: cuda
 num_envs: 8192
 max_iterations: 3000
-time_budget_s: 380.0
+time_budget_s: 360.0
 env_compile: true
 spread_episode_starts: false
 seed: 0
@@ -193,6 +193,7 @@ curriculum:
   signal: episode_survival
   promote_at: 0.5
   demote_below: 0.25
+  per_drop_min: null
 agent:
   num_steps_per_env: 24
   save_interval: 25

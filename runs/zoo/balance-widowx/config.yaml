@@ -2,8 +2,9 @@ mode: train
 device: cuda
 num_envs: 8192
 max_iterations: 3000
-time_budget_s: 505.0
+time_budget_s: 490.0
 env_compile: true
+spread_episode_starts: false
 seed: 0
 run_root: /work/main/runs
 init_from: null

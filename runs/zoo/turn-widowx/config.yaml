@@ -2,7 +2,7 @@ mode: train
 device: cuda
 num_envs: 8192
 max_iterations: 3000
-time_budget_s: 380.0
+time_budget_s: 185.0
 env_compile: true
 spread_episode_starts: true
 seed: 0
