@@ -349,3 +349,21 @@ def test_mode_eval_hold_arm_is_recorded_and_holds_the_arm(tmp_path, compose_cfg)
         assert ("The arm held at its nominal pose" in md) is hold and ('"hold_arm": true' in md) is hold
         runs[hold] = (out / "aerial_tilt.csv").read_text()
     assert runs[True] != runs[False]  # the arm's actions changed the drop
+
+
+def test_labels_tell_checkpoints_of_one_robot_apart():
+    from pathlib import Path
+
+    from tailwarp.eval.evaluate import _labels
+
+    a = Path("/w/runs_a/turn/widowx/stage2/R/model_2022.pt")
+    b = Path("/w/runs_b/turn/widowx/stage2/R/model_2022.pt")
+    c = Path("/w/runs_a/turn/widowx/stage2/R/model_1900.pt")
+    n = Path("/w/runs/zoo/turn-none/policy.pt")
+    assert _labels(["none", "widowx"], [n, a]) == ["none", "widowx"]
+    assert _labels(["widowx", "widowx", "none"], [a, c, n]) == ["widowx:R/model_2022", "widowx:R/model_1900", "none"]
+    # same run folder name and checkpoint in two run roots: the path's tail up to where they differ
+    assert _labels(["widowx", "widowx"], [a, b]) == ["widowx:runs_a/turn/widowx/stage2/R/model_2022",
+                                                     "widowx:runs_b/turn/widowx/stage2/R/model_2022"]
+    # the same file twice: numbered, every one of them
+    assert _labels(["widowx"] * 3, [a, a, c]) == ["widowx:R/model_2022#1", "widowx:R/model_2022#2", "widowx:R/model_1900"]

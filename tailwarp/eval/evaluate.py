@@ -113,14 +113,26 @@ def _check_layout(path: Path, ckpt: dict, env) -> None:
 
 
 def _labels(robots: list[str], paths: list[Path]) -> list[str]:
+    """One label per checkpoint: its robot, or, where several share a robot, the robot and the shortest
+    tail of the path (at least ``run/model_k``) that tells them apart (``widowx:runs_a/turn/widowx/
+    stage2/RUN/model_2022`` against ``widowx:runs_b/...``); the same file given twice is numbered."""
+    tails = [p.with_suffix("").parts for p in paths]
     labels = []
-    for r, p in zip(robots, paths):
-        label = r if robots.count(r) == 1 else f"{r}:{p.parent.name}/{p.stem}"
-        labels.append(label)
-    seen = {}
-    for i, lab in enumerate(labels):  # still equal (same run twice): number them
-        seen[lab] = seen.get(lab, 0) + 1
-        if labels.count(lab) > 1:
+    for r, parts in zip(robots, tails):
+        same = [t for rr, t in zip(robots, tails) if rr == r]
+        if len(same) == 1:
+            labels.append(r)
+            continue
+        distinct = list(dict.fromkeys(same))  # the same file twice cannot be told apart by its path
+        k = 2
+        while k < max(len(t) for t in distinct) and len({t[-k:] for t in distinct}) < len(distinct):
+            k += 1
+        labels.append(f"{r}:{'/'.join(parts[-k:])}")
+    counts = {lab: labels.count(lab) for lab in labels}
+    seen: dict[str, int] = {}
+    for i, lab in enumerate(labels):
+        if counts[lab] > 1:
+            seen[lab] = seen.get(lab, 0) + 1
             labels[i] = f"{lab}#{seen[lab]}"
     return labels
 
