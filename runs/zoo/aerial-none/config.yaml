@@ -2,9 +2,9 @@ mode: train
 device: cuda
 num_envs: 8192
 max_iterations: 3000
-time_budget_s: 360.0
+time_budget_s: 395.0
 env_compile: true
-spread_episode_starts: false
+spread_episode_starts: true
 seed: 0
 run_root: /work/main/runs_drop
 init_from: null

@@ -2,7 +2,7 @@ mode: train
 device: cuda
 num_envs: 8192
 max_iterations: 3000
-time_budget_s: 490.0
+time_budget_s: 395.0
 env_compile: true
 spread_episode_starts: false
 seed: 0
