@@ -180,6 +180,40 @@ def prune_superseded(run_dir: str | os.PathLike, save_interval: int, keep: Path)
     return removed
 
 
+def narrow_actions(ckpt: dict, actions: list[str]) -> tuple[dict, list[str]]:
+    """``ckpt`` with its actor cut down to ``actions``, a strict subset of the checkpoint's own actions:
+    the rows of the actor's output layer (its last ``mlp.<i>``) and of its ``distribution.*`` noise
+    parameters that belong to the other actions are dropped, and ``infos.observation_layout.actions``
+    becomes ``actions``. The observations, the critic and the normalisers are kept as they are.
+
+    What it is for: starting a locked-arm run (``robot.arm_locked: true``: the arm's joints observed,
+    not actuated) from its arm robot's policy, whose legs then act as they did. Returns ``(ckpt,
+    dropped action names)``; ``(ckpt, [])`` unchanged when the checkpoint has no layout, has the same
+    actions, or lacks one of ``actions`` (the layout check then says what differs)."""
+    infos = ckpt.get("infos") or {}
+    layout = infos.get("observation_layout") or {}
+    saved = [str(a) for a in (layout.get("actions") or [])]
+    actions = [str(a) for a in actions]
+    if not saved or saved == actions or not set(actions) < set(saved):
+        return ckpt, []
+    keep = torch.tensor([saved.index(a) for a in actions])
+    actor = dict(ckpt["actor_state_dict"])
+    layers = [int(m.group(1)) for k in actor if (m := re.fullmatch(r"mlp\.(\d+)\.weight", k))]
+    if not layers:
+        raise CheckpointError("cannot narrow the actor to fewer actions: no mlp.<i>.weight in actor_state_dict")
+    last = f"mlp.{max(layers)}."
+    for key, value in actor.items():
+        if key.startswith(last) or key.startswith("distribution."):
+            if value.shape[0] != len(saved):
+                raise CheckpointError(
+                    f"cannot narrow the actor to fewer actions: {key} has {value.shape[0]} rows, the checkpoint "
+                    f"{len(saved)} actions (a state-dependent noise head?)")
+            actor[key] = value.index_select(0, keep).clone()
+    dropped = [a for a in saved if a not in actions]
+    new_layout = {**layout, "actions": actions}
+    return {**ckpt, "actor_state_dict": actor, "infos": {**infos, "observation_layout": new_layout}}, dropped
+
+
 def describe_layout_difference(expected: dict, actual: dict) -> str:
     """What differs between two observation/action layouts (``{"policy": [[name, dim], ...], ...,
     "actions": [joint, ...]}``), as one line; empty when they agree."""

@@ -302,6 +302,10 @@ def train(cfg: DictConfig, env_factory: Callable[[DictConfig], Any] | None = Non
     progress = None
     try:
         layout = to_plain(env.observation_layout())
+        dropped: list[str] = []
+        if start_ckpt is not None and not resuming and bool(run_cfg.robot.get("arm_locked", False)):
+            # a locked-arm run from its arm robot's policy: same observations, the arm's actions dropped
+            start_ckpt, dropped = ckpt_io.narrow_actions(start_ckpt, layout["actions"])
         if start_ckpt is not None:
             check_layout(start_ckpt, layout, start_path)
         if dist.is_main and run_dir is None:
@@ -338,6 +342,11 @@ def train(cfg: DictConfig, env_factory: Callable[[DictConfig], Any] | None = Non
                                        start_path if not resuming else None, start_ckpt, dist, device,
                                        resuming, env)
             _print_header(label, run_dir, runner, start, total, start_path, resuming, device, cfg)
+            if dropped:
+                manifest["init_from_dropped_actions"] = dropped
+                write_manifest(run_dir, manifest)
+                print(f"{label} robot.arm_locked: the policy of {start_path} drives the legs only; its outputs "
+                      f"for {', '.join(dropped)} were dropped", flush=True)
         if not resuming:
             runner.save_checkpoint(0)  # model_0.pt: the starting policy (stage 2: stage 1's final one)
         def curriculum_values() -> dict[str, float]:  # numbers only: not its name or iteration count

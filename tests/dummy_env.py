@@ -39,8 +39,11 @@ class DummyEnv(VecEnv):
         self.num_envs = int(_get(cfg, "num_envs", 4))
         self.device = str(_get(cfg, "device", "cpu"))
         robot = _get(cfg, "robot.name", None) or "widowx"
-        self.joint_names = LEG_JOINTS + ([] if robot == "none" else ARM_JOINTS)
+        self.observed_joints = LEG_JOINTS + ([] if robot == "none" else ARM_JOINTS)
+        locked = bool(_get(cfg, "robot.arm_locked", False)) and robot != "none"  # arm observed, not actuated
+        self.joint_names = LEG_JOINTS if locked else self.observed_joints
         self.num_actions = len(self.joint_names)
+        self._unactuated = len(self.observed_joints) - self.num_actions  # observed as 0 (held at nominal)
         self.max_episode_length = 20
         self.steps_per_iteration = int(_get(cfg, "agent.num_steps_per_env", 24))
         self.extra_policy_obs = int(extra_policy_obs)  # a different observation layout (handoff tests)
@@ -59,11 +62,11 @@ class DummyEnv(VecEnv):
 
     # -- tailwarp's surface ------------------------------------------------------------------------
     def observation_layout(self) -> dict:
-        a = self.num_actions
-        policy = [["joint_pos", a], ["joint_vel", a], ["command", 3]]
+        o = len(self.observed_joints)
+        policy = [["joint_pos", o], ["joint_vel", o], ["command", 3]]
         if self.extra_policy_obs:
             policy.append(["extra", self.extra_policy_obs])
-        return {"policy": policy, "critic": policy + [["target", a]], "actions": list(self.joint_names)}
+        return {"policy": policy, "critic": policy + [["target", o]], "actions": list(self.joint_names)}
 
     def curriculum_state(self) -> dict:
         return {"iteration": self.iteration, "vx": self._vx(), "env_steps": self.step_count}
@@ -92,11 +95,12 @@ class DummyEnv(VecEnv):
         self.episode_length_buf[ids] = 0
 
     def get_observations(self) -> TensorDict:
-        parts = [self.state, self.target - self.state, self.command]
+        pad = torch.zeros(self.num_envs, self._unactuated, device=self.device)
+        parts = [torch.cat([self.state, pad], 1), torch.cat([self.target - self.state, pad], 1), self.command]
         if self.extra_policy_obs:
             parts.append(torch.zeros(self.num_envs, self.extra_policy_obs, device=self.device))
         policy = torch.cat(parts, dim=1)
-        critic = torch.cat([policy, self.target], dim=1)
+        critic = torch.cat([policy, self.target, pad], dim=1)
         return TensorDict({"policy": policy, "critic": critic}, batch_size=[self.num_envs], device=self.device)
 
     def step(self, actions: torch.Tensor):

@@ -180,3 +180,24 @@ def test_os_replace_is_used_in_the_same_folder(tmp_path, monkeypatch):
     monkeypatch.setattr(os, "replace", spy)
     save_checkpoint(tmp_path / "sub" / "model_1.pt", _ckpt(1))
     assert seen == [(tmp_path / "sub", tmp_path / "sub")]
+
+
+def test_narrow_actions_keeps_the_named_rows_and_leaves_other_checkpoints_alone():
+    from tailwarp.checkpoints import narrow_actions
+
+    actor = {"obs_normalizer._mean": torch.zeros(1, 5), "mlp.0.weight": torch.randn(8, 5), "mlp.0.bias": torch.randn(8),
+             "mlp.2.weight": torch.randn(3, 8), "mlp.2.bias": torch.randn(3), "distribution.std_param": torch.tensor([1.0, 2.0, 3.0])}
+    ckpt = {"actor_state_dict": actor, "critic_state_dict": {}, "iter": 1,
+            "infos": {"observation_layout": {"policy": [["x", 5]], "actions": ["a", "b", "c"]}}}
+    out, dropped = narrow_actions(ckpt, ["c", "a"])
+    assert dropped == ["b"]
+    assert torch.equal(out["actor_state_dict"]["mlp.2.weight"], actor["mlp.2.weight"][[2, 0]])
+    assert torch.equal(out["actor_state_dict"]["distribution.std_param"], torch.tensor([3.0, 1.0]))
+    assert out["actor_state_dict"]["mlp.0.weight"] is actor["mlp.0.weight"]  # hidden layers untouched
+    assert out["infos"]["observation_layout"] == {"policy": [["x", 5]], "actions": ["c", "a"]}
+    assert ckpt["infos"]["observation_layout"]["actions"] == ["a", "b", "c"]  # the input is not modified
+    for same in (["a", "b", "c"], ["a", "z"], ["a", "b", "c", "d"]):  # equal, not a subset, a superset
+        assert narrow_actions(ckpt, same) == (ckpt, [])
+    bad = {**ckpt, "actor_state_dict": {**actor, "distribution.std_param": torch.ones(6)}}  # a 2n noise head
+    with pytest.raises(CheckpointError, match="distribution.std_param has 6 rows"):
+        narrow_actions(bad, ["a"])

@@ -110,3 +110,29 @@ def test_train_round_runs_a_variant_in_its_own_run_root(tmp_path):
     assert res.returncode == 2 and "runs_<something>" in res.stderr
     if (REPO / ".git").exists():
         assert subprocess.run(["git", "check-ignore", "-q", "runs_drop/aerial"], cwd=REPO).returncode == 0
+
+
+def test_train_round_gives_a_locked_arm_job_its_own_run_folder(tmp_path):
+    # robot.arm_locked=true trains in <task>/<robot>-locked/ (tailwarp.config.robot_label): the job must
+    # resume that folder, not the arm robot's, and may run beside the arm robot's job in one run root
+    _fake_run(tmp_path / "src", "balance", "widowx", 1)
+    _fake_run(tmp_path / "src", "balance", "widowx-locked", 1)
+    _pack(tmp_path / "src", tmp_path / "carried")
+    assert (tmp_path / "carried" / "run-balance-widowx-locked-stage1.tgz").is_file()
+    env = _round_env(tmp_path)
+    res = subprocess.run(["bash", str(REPO / "scripts/gpu/train_round.sh"), "balance:widowx:1:10:agent.a=1",
+                          "balance:widowx:1:10:robot.arm_locked=true,agent.a=2", "turn:widowx:1:10:robot.arm_locked=True"],
+                         cwd=REPO, env=env, capture_output=True, text=True)
+    assert res.returncode == 0, res.stderr
+    assert "balance/widowx/stage1 iterations=10 resume=true" in res.stdout
+    assert "balance/widowx-locked/stage1 iterations=10 resume=true" in res.stdout
+    assert "turn/widowx-locked/stage1 iterations=10 resume=false" in res.stdout  # no folder for it yet
+    calls = (tmp_path / "calls.txt").read_text().splitlines()
+    locked = next(c for c in calls if "agent.a=2" in c)
+    assert "robot=widowx " in locked and "robot.arm_locked=true" in locked and "resume=true" in locked
+    logs = {Path(n).name for n in tarfile.open(tmp_path / "out" / "logs.tgz").getnames()}
+    assert {"balance-widowx-s1.log", "balance-widowx-locked-s1.log"} <= logs  # one log each
+    # a second locked job for the same folder is refused like any other duplicate
+    res = subprocess.run(["bash", str(REPO / "scripts/gpu/train_round.sh"), "balance:widowx:1:10:robot.arm_locked=true",
+                          "balance:widowx:1:10:robot.arm_locked=true,agent.a=3"], cwd=REPO, env=env, capture_output=True, text=True)
+    assert res.returncode == 2 and "two jobs for balance/widowx-locked/stage1" in res.stderr

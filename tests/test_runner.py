@@ -208,6 +208,28 @@ def test_layout_mismatch_is_refused_with_what_differs(tmp_path):
     assert "actions: checkpoint only arm_waist" in str(e.value)
 
 
+def test_a_locked_arm_run_starts_from_its_arm_robots_policy(tmp_path, capsys):
+    # robot.arm_locked: the arm's joints are observed but not actuated. init_from the arm robot's policy
+    # keeps its observations and its leg outputs; the arm's output rows and noise entries are dropped.
+    src_run = _train(tmp_path, "max_iterations=2")
+    src = run_checkpoint(src_run)
+    run = _train(tmp_path, "robot.arm_locked=true", f"init_from={src}", "max_iterations=1")
+    assert run.parent == tmp_path / "turn" / "widowx-locked" / "stage1"
+    m = _manifest(run)
+    assert m["init_from_dropped_actions"] == dummy_env.ARM_JOINTS
+    assert m["observation_layout"]["actions"] == dummy_env.LEG_JOINTS
+    assert "outputs for arm_waist" in capsys.readouterr().out
+    a, b = load_checkpoint(src)["actor_state_dict"], load_checkpoint(run / "model_0.pt")["actor_state_dict"]
+    legs = len(dummy_env.LEG_JOINTS)
+    last = max(k for k in a if k.startswith("mlp.") and k.endswith(".weight"))
+    assert b[last].shape[0] == legs and torch.equal(b[last], a[last][:legs])
+    assert torch.equal(b["distribution.std_param"], a["distribution.std_param"][:legs])
+    assert torch.equal(b["mlp.0.weight"], a["mlp.0.weight"])  # observations as they were
+    # without the lock the same start is still refused: a robot's actions are not silently cut
+    with pytest.raises(TrainError, match="actions: checkpoint only arm_waist"):
+        _train(tmp_path, "robot=none", f"init_from={src}")
+
+
 def test_init_from_a_checkpoint_with_pickled_objects_is_refused_before_anything_runs(tmp_path):
     marker = tmp_path / "PWNED"
 

@@ -29,11 +29,18 @@ job_root() {  # the run root of a job: RUN_ROOT, or NAME next to it for a job ho
   case "$name" in runs_?*) ;; *) echo "[round] error: a job's run_root must be named runs_<something> (git-ignored, so the device keeps it between calls), got $name" >&2; return 1;; esac
   echo "$(dirname "$RUN_ROOT")/$name"
 }
+job_robot() {  # the robot part of a job's run folder: ROBOT, or ROBOT-locked for robot.arm_locked=true
+  # (tailwarp.config.robot_label), so that a locked-arm job resumes its own folder and not the arm's one
+  local robot=$2 locked
+  locked=$(grep -oE '(^|[,:])robot\.arm_locked=[^,]*' <<< "$1" | tail -n 1 | sed -E 's/^[,:]?robot\.arm_locked=//')
+  case "${locked,,}" in true|1|yes|on) echo "$robot-locked";; *) echo "$robot";; esac
+}
 seen=" "
 roots=()
 for job in "$@"; do
   IFS=: read -r task robot stage _ <<< "$job"
   root=$(job_root "$job") || exit 2
+  robot=$(job_robot "$job" "$robot")
   key="$root:$task/$robot/stage$stage"
   case "$seen" in *" $key "*)
     echo "[round] error: two jobs for $task/$robot/stage$stage in $root. Quote a job holding {...}: bash's brace expansion splits it into one job per item." >&2
@@ -57,11 +64,12 @@ pids=()
 for job in "$@"; do
   IFS=: read -r task robot stage iters extra <<< "$job"
   root=$(job_root "$job")
-  dir="$root/$task/$robot/stage$stage"
+  label=$(job_robot "$job" "$robot")
+  dir="$root/$task/$label/stage$stage"
   resume=false; ls "$dir"/*/manifest.json >/dev/null 2>&1 && resume=true
   tag=""; [ "$root" != "$RUN_ROOT" ] && tag="--$(basename "$root")"
-  log="$OUT/logs/$task-$robot-s$stage$tag.log"
-  echo "[round] $task/$robot/stage$stage$tag iterations=$iters resume=$resume extra=${extra:-}"
+  log="$OUT/logs/$task-$label-s$stage$tag.log"
+  echo "[round] $task/$label/stage$stage$tag iterations=$iters resume=$resume extra=${extra:-}"
   # overrides are comma-separated; commas inside [...] or {...} belong to a list or dict value (std_range=[1e-6,1.0])
   extra_args=()
   [ -n "${extra:-}" ] && mapfile -t extra_args < <(python -c 'import re, sys
