@@ -34,6 +34,10 @@ seed: 0                # seeds torch, numpy, random and the env (+ rank under to
 run_root: runs         # run folders go to <run_root>/<task>/<robot>/stage<k>/<timestamp>-seed<s>/ (relative: to where you started)
 init_from: null        # null = the stage's default (stage 1: fresh; stage 2: newest finished stage-1 run of the
                        # same task and robot); none = fresh; PATH = a run folder (its latest checkpoint) or a checkpoint file
+init_curriculum: fresh # with init_from (or a stage handoff): fresh = the curriculum starts from its initial state;
+                       # checkpoint = from the starting checkpoint's curriculum state (reward_step, impulse_scale,
+                       # drop_scale: a run continued from a shipped policy, runs/zoo/*, whose optimizer state is
+                       # not kept). Refused for a curriculum that follows the iteration alone (none, iteration_sigmoid)
 resume: false          # true = continue the newest run of this task/robot/stage in place; PATH = that run folder or checkpoint
 checkpoint: null       # eval / play / export_policy: null = newest finished run's checkpoint; PATH = a run folder or
                        # file; eval also takes a list: checkpoint=[runs/a,runs/b]

@@ -95,6 +95,9 @@ class AgentConfig:
     torch_compile_mode: Optional[str] = None
 
 
+INIT_CURRICULUM_CHOICES = ("fresh", "checkpoint")
+
+
 @dataclass
 class StageConfig:
     """``stage``: which stage of a task this run is and where its starting policy comes from."""
@@ -129,6 +132,7 @@ class TailwarpConfig:
     seed: int = 0
     run_root: str = "runs"
     init_from: Optional[str] = None
+    init_curriculum: str = "fresh"  # fresh | checkpoint: with init_from, where the curriculum starts (runner.train)
     resume: Any = False
     checkpoint: Any = None  # a path, or a list of paths (eval compares several checkpoints)
     out: Optional[str] = None
@@ -300,6 +304,9 @@ def validate_config(cfg: DictConfig) -> None:
         raise ConfigError(f"resume: must be true, false or a run folder / checkpoint path, got {resume!r}")
     if resume not in (False, None) and cfg.init_from is not None:
         raise ConfigError("init_from: cannot be combined with resume (resume continues a run with its own weights)")
+    init_curriculum = cfg.get("init_curriculum", "fresh")
+    if init_curriculum not in INIT_CURRICULUM_CHOICES:
+        raise ConfigError(f"init_curriculum: must be one of {', '.join(INIT_CURRICULUM_CHOICES)}, got {init_curriculum!r}")
     for key in ("init_from", "out", "run_root"):
         value = cfg.get(key)
         if value is not None and not isinstance(value, str):

@@ -67,7 +67,8 @@ from tailwarp.runs import (  # noqa: F401  (the helpers other modes use, re-expo
 from tailwarp.sweep import SweepSummary  # noqa: F401  (re-exported)
 
 # Keys that may differ between a run and its resumption without changing what is trained.
-RUNTIME_KEYS = ("mode", "resume", "max_iterations", "init_from", "checkpoint", "out", "run_root", "device")
+RUNTIME_KEYS = ("mode", "resume", "max_iterations", "init_from", "init_curriculum", "checkpoint", "out", "run_root",
+                "device")
 
 USER_ERRORS = (ConfigError, CheckpointError, TrainError)
 
@@ -236,6 +237,31 @@ def _resolve_init_from(cfg: DictConfig, run_root: Path, task: str, robot: str, s
     raise TrainError(f"init_from={value}: no run folder or checkpoint at {path}")
 
 
+ITERATION_ONLY_CURRICULA = ("none", "iteration_sigmoid")
+
+
+def _start_curriculum(cfg: DictConfig, start_ckpt: dict | None, start_path: Path | None) -> dict | None:
+    """``init_curriculum=checkpoint``: the curriculum state the run starts from (the starting checkpoint's),
+    checked before anything is built; None for ``fresh``. The iteration counter still starts at 0 (it is
+    the runner's), so a curriculum that follows the iteration alone has nothing to carry and is refused."""
+    if cfg.get("init_curriculum", "fresh") != "checkpoint":
+        return None
+    if start_ckpt is None:
+        raise TrainError("init_curriculum=checkpoint: this run starts from a fresh policy; it needs init_from=PATH "
+                         "(or a stage handoff) to take the curriculum from")
+    name = str(cfg.curriculum.name)
+    if name in ITERATION_ONLY_CURRICULA:
+        raise TrainError(f"init_curriculum=checkpoint: curriculum {name} follows the iteration alone, which restarts "
+                         "at 0 with init_from; there is nothing to carry (resume=RUN continues a run with its iteration)")
+    state = (start_ckpt.get("infos") or {}).get("curriculum_state")
+    if not state:
+        raise TrainError(f"init_curriculum=checkpoint: {start_path} holds no curriculum state")
+    if state.get("name") != name:
+        raise TrainError(f"init_curriculum=checkpoint: {start_path} was trained with curriculum {state.get('name')}, "
+                         f"this run uses {name}; pick curriculum={state.get('name')} or init_curriculum=fresh")
+    return dict(state)
+
+
 def _config_diff(old: Any, new: Any, prefix: str = "") -> dict[str, list]:
     """Leaf keys whose values differ between two plain config dicts."""
     out: dict[str, list] = {}
@@ -279,6 +305,7 @@ def train(cfg: DictConfig, env_factory: Callable[[DictConfig], Any] | None = Non
     seed = int(cfg.seed) + dist.rank
     if start_path is not None:
         start_ckpt = load_policy_checkpoint(start_path)
+    start_curriculum = None if resuming else _start_curriculum(cfg, start_ckpt, start_path)
     if resuming and not _sets_max_iterations(cfg):  # continue to the run's own target
         total = int((read_manifest(run_dir) or {}).get("max_iterations") or resolve_max_iterations(cfg))
     else:
@@ -333,6 +360,8 @@ def train(cfg: DictConfig, env_factory: Callable[[DictConfig], Any] | None = Non
         elif start_ckpt is not None:
             # Stage handoff / init_from: the networks and their normalizers; optimizer and iteration fresh.
             runner.load_state(start_ckpt, {"actor": True, "critic": True, "optimizer": False, "iteration": False})
+            if start_curriculum is not None:  # init_curriculum=checkpoint: its counters and scales, iteration 0
+                env.load_curriculum_state(start_curriculum)
         runner.iterations_done = start
         env.set_iteration(start)
 
@@ -342,6 +371,10 @@ def train(cfg: DictConfig, env_factory: Callable[[DictConfig], Any] | None = Non
                                        start_path if not resuming else None, start_ckpt, dist, device,
                                        resuming, env)
             _print_header(label, run_dir, runner, start, total, start_path, resuming, device, cfg)
+            if start_curriculum is not None:
+                values = {k: v for k, v in start_curriculum.items() if k not in ("name", "iteration")}
+                print(f"{label} init_curriculum=checkpoint: {start_curriculum['name']} starts from {start_path}'s "
+                      f"{values}", flush=True)
             if dropped:
                 manifest["init_from_dropped_actions"] = dropped
                 write_manifest(run_dir, manifest)
@@ -436,7 +469,8 @@ def _start_manifest(run_dir: Path, resolved: dict, task: str, robot: str, stage:
     if init_path is not None:
         init = {"checkpoint": str(init_path), "run": str(init_path.parent),
                 "iterations": ckpt_io.checkpoint_iterations(start_ckpt),
-                "stage": (start_ckpt.get("infos") or {}).get("stage")}
+                "stage": (start_ckpt.get("infos") or {}).get("stage"),
+                "curriculum": resolved.get("init_curriculum", "fresh")}
     choices, overrides = {}, []
     try:
         from hydra.core.hydra_config import HydraConfig

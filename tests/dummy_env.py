@@ -56,6 +56,9 @@ class DummyEnv(VecEnv):
         self.command = torch.zeros(n, 3, device=self.device)
         self.step_count = 0
         self.iteration = 0
+        # a counter that is not the iteration (like reward_step): it survives init_curriculum=checkpoint
+        self.curriculum_name = str(_get(cfg, "curriculum.name", "none"))
+        self.level = 0
         self.closed = False
         self._reset(torch.arange(n, device=self.device))
         INSTANCES.append(self)
@@ -69,11 +72,13 @@ class DummyEnv(VecEnv):
         return {"policy": policy, "critic": policy + [["target", o]], "actions": list(self.joint_names)}
 
     def curriculum_state(self) -> dict:
-        return {"iteration": self.iteration, "vx": self._vx(), "env_steps": self.step_count}
+        return {"name": self.curriculum_name, "iteration": self.iteration, "vx": self._vx(),
+                "env_steps": self.step_count, "level": self.level}
 
     def load_curriculum_state(self, state: dict) -> None:
         self.iteration = int(state["iteration"])
         self.step_count = int(state["env_steps"])
+        self.level = int(state["level"])
 
     def set_iteration(self, iteration: int) -> None:
         self.iteration = int(iteration)
@@ -116,6 +121,7 @@ class DummyEnv(VecEnv):
         self.step_count += 1
         if self.step_count % self.steps_per_iteration == 0:
             self.iteration += 1
+            self.level += 1
         extras = {"time_outs": time_outs, "log": {"tracking_error": err.mean(), "/curriculum/vx": self._vx()}}
         return self.get_observations(), rewards, dones, extras
 

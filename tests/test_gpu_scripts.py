@@ -121,7 +121,8 @@ def test_train_round_gives_a_locked_arm_job_its_own_run_folder(tmp_path):
     assert (tmp_path / "carried" / "run-balance-widowx-locked-stage1.tgz").is_file()
     env = _round_env(tmp_path)
     res = subprocess.run(["bash", str(REPO / "scripts/gpu/train_round.sh"), "balance:widowx:1:10:agent.a=1",
-                          "balance:widowx:1:10:robot.arm_locked=true,agent.a=2", "turn:widowx:1:10:robot.arm_locked=True"],
+                          "balance:widowx:1:10:robot.arm_locked=true,init_from=zoo/b,agent.a=2",
+                          "turn:widowx:1:10:robot.arm_locked=True,init_from=zoo/t"],
                          cwd=REPO, env=env, capture_output=True, text=True)
     assert res.returncode == 0, res.stderr
     assert "balance/widowx/stage1 iterations=10 resume=true" in res.stdout
@@ -130,6 +131,9 @@ def test_train_round_gives_a_locked_arm_job_its_own_run_folder(tmp_path):
     calls = (tmp_path / "calls.txt").read_text().splitlines()
     locked = next(c for c in calls if "agent.a=2" in c)
     assert "robot=widowx " in locked and "robot.arm_locked=true" in locked and "resume=true" in locked
+    # the resumed job's init_from is dropped (tailwarp refuses it with resume), the new run's is kept
+    assert "init_from" not in locked and "resuming: init_from=zoo/b dropped" in res.stderr
+    assert "init_from=zoo/t" in next(c for c in calls if "task=turn" in c)
     logs = {Path(n).name for n in tarfile.open(tmp_path / "out" / "logs.tgz").getnames()}
     assert {"balance-widowx-s1.log", "balance-widowx-locked-s1.log"} <= logs  # one log each
     # a second locked job for the same folder is refused like any other duplicate

@@ -14,6 +14,7 @@ from conftest import compose
 
 import dummy_env
 from tailwarp.checkpoints import CheckpointError, list_checkpoints, load_checkpoint
+from tailwarp.config import ConfigError, validate_config
 from tailwarp.runner import (
     SweepSummary,
     TrainError,
@@ -53,7 +54,8 @@ def test_run_folder(tmp_path):
     assert m["finished"] is True and m["status"] == "finished"
     assert (m["iterations_done"], m["max_iterations"], m["checkpoint"]) == (3, 3, "model_3.pt")
     assert m["init_from"] is None
-    assert m["curriculum_state"] == {"iteration": 3, "vx": pytest.approx(dummy_env.INSTANCES[-1]._vx()), "env_steps": 24}
+    assert m["curriculum_state"] == {"name": "iteration_sigmoid", "iteration": 3, "level": 3, "env_steps": 24,
+                                     "vx": pytest.approx(dummy_env.INSTANCES[-1]._vx())}
     assert m["packages"]["torch"] == torch.__version__.split("+")[0] or m["packages"]["torch"].startswith(torch.__version__.split("+")[0])
     assert m["packages"]["rsl-rl-lib"] == "5.5.1"
     assert "commit" in m["git"] and m["timing"]["train_seconds"] > 0 and m["timing"]["env_steps"] == 3 * 8 * 8
@@ -81,9 +83,9 @@ def test_progress_is_one_line_per_iteration_not_a_wall_of_text(tmp_path, capsys)
     lines = [ln for ln in out.splitlines() if " it " in ln]
     assert len(lines) == 3, out
     assert re.search(r"it 3/3\s+[\d,]+ steps/s\s+reward\s+\S+\s+ep len\s+\S+\s+ETA \d+:\d\d:\d\d", lines[-1]), lines[-1]
-    # the curriculum's numbers follow (the dummy env's state: iteration, vx, env_steps): not its iteration
+    # the curriculum's numbers follow (the dummy env's state: vx, env_steps, level): not its name or iteration
     env = dummy_env.INSTANCES[-1]
-    m = re.search(r"ETA \d+:\d\d:\d\d  vx (\S+)  env_steps (\S+)$", lines[-1])
+    m = re.search(r"ETA \d+:\d\d:\d\d  vx (\S+)  env_steps (\S+)  level 3$", lines[-1])
     assert m and float(m.group(1)) == pytest.approx(env._vx(), rel=1e-2), lines[-1]
     assert float(m.group(2)) == pytest.approx(env.step_count, rel=1e-2)
     for noise in ("Learning iteration", "Actor Model", "Resolved observation sets", "Storing git diff", "####"):
@@ -228,6 +230,39 @@ def test_a_locked_arm_run_starts_from_its_arm_robots_policy(tmp_path, capsys):
     # without the lock the same start is still refused: a robot's actions are not silently cut
     with pytest.raises(TrainError, match="actions: checkpoint only arm_waist"):
         _train(tmp_path, "robot=none", f"init_from={src}")
+
+
+def test_init_curriculum_checkpoint_continues_the_starting_policys_curriculum(tmp_path, capsys):
+    # A run continued from a shipped policy (runs/zoo/*: actor and critic, no optimizer) with
+    # init_curriculum=checkpoint starts its curriculum's counters where that policy left them; the
+    # iteration (the runner's) starts at 0. The default, fresh, starts the curriculum afresh.
+    src = run_checkpoint(_train(tmp_path, "curriculum=reward_step", "max_iterations=3"))
+    run = _train(tmp_path, "curriculum=reward_step", f"init_from={src}", "init_curriculum=checkpoint",
+                 "max_iterations=2")
+    m = _manifest(run)
+    assert m["init_from"]["curriculum"] == "checkpoint"
+    assert m["curriculum_state"]["level"] == 3 + 2 and m["curriculum_state"]["iteration"] == 2
+    assert "init_curriculum=checkpoint: reward_step starts from" in capsys.readouterr().out
+    fresh = _train(tmp_path, "curriculum=reward_step", f"init_from={src}", "max_iterations=2")
+    assert _manifest(fresh)["curriculum_state"]["level"] == 2 and _manifest(fresh)["init_from"]["curriculum"] == "fresh"
+    # resuming keeps it (the run's own checkpoint carries the counters on)
+    resumed = _train(tmp_path, "curriculum=reward_step", f"resume={run}", "init_curriculum=checkpoint",
+                     "max_iterations=4")
+    assert resumed == run and _manifest(run)["curriculum_state"]["level"] == 3 + 4
+
+
+def test_init_curriculum_checkpoint_is_refused_where_there_is_nothing_to_carry(tmp_path):
+    src = run_checkpoint(_train(tmp_path, "curriculum=reward_step", "max_iterations=2"))
+    n_envs = len(dummy_env.INSTANCES)
+    with pytest.raises(TrainError, match="needs init_from=PATH"):  # a fresh policy
+        _train(tmp_path, "init_curriculum=checkpoint")
+    with pytest.raises(TrainError, match="iteration_sigmoid follows the iteration alone"):
+        _train(tmp_path, f"init_from={src}", "init_curriculum=checkpoint")
+    with pytest.raises(TrainError, match="trained with curriculum reward_step, this run uses impulse_scale"):
+        _train(tmp_path, "curriculum=impulse_scale", f"init_from={src}", "init_curriculum=checkpoint")
+    assert len(dummy_env.INSTANCES) == n_envs  # every refusal came before an env was built
+    with pytest.raises(ConfigError, match="init_curriculum: must be one of fresh, checkpoint, got 'yes'"):
+        validate_config(compose(*TINY, f"init_from={src}", "init_curriculum=yes"))
 
 
 def test_init_from_a_checkpoint_with_pickled_objects_is_refused_before_anything_runs(tmp_path):

@@ -72,9 +72,13 @@ for job in "$@"; do
   echo "[round] $task/$label/stage$stage$tag iterations=$iters resume=$resume extra=${extra:-}"
   # overrides are comma-separated; commas inside [...] or {...} belong to a list or dict value (std_range=[1e-6,1.0])
   extra_args=()
+  # A resumed job drops its init_from= (the run continues with its own weights; tailwarp refuses both
+  # together), so that every round can send the same job list.
   [ -n "${extra:-}" ] && mapfile -t extra_args < <(python -c 'import re, sys
 for a in re.split(r",(?![^\[\]{}]*[\]}])", sys.argv[1]):
-    if a and not a.startswith("run_root="): print(a)' "$extra")
+    if sys.argv[2] == "true" and a.startswith("init_from="):
+        print(f"[round] resuming: {a} dropped", file=sys.stderr); continue
+    if a and not a.startswith("run_root="): print(a)' "$extra" "$resume")
   timeout -s INT "$((BUDGET + STARTUP))" python -m tailwarp task="$task" robot="$robot" stage="$stage" device=cuda \
     num_envs="$NUM_ENVS" max_iterations="$iters" run_root="$root" resume=$resume \
     time_budget_s="$BUDGET" agent.save_interval=25 "${extra_args[@]}" > "$log" 2>&1 &
