@@ -26,6 +26,11 @@ env_compile: false     # true: torch.compile the env's torch side (state update,
                        # those parts 1.4-3.9x at 1024 worlds. H200, WidowX turn (docs/bench/h200-compile-*.json): env
                        # steps/s +9 % at 4096 worlds (413 -> 449 k), +8 % at 16384; training +4 %. Off by default until a
                        # long GPU training has run with it (only 3-iteration bench trainings so far)
+arm_std_max: null      # train (ours): cap of the std the policy samples the arm's actions with, below the preset's cap
+                       # for all actions (agent.actor.distribution_cfg.std_range: 0.8 in the turn, 0.5 in balance and
+                       # aerial). null: that cap alone. Why: every shipped policy's arm samples at the preset's cap
+                       # (scripts/diagnose_action_std.py), white noise of 0.8 x 0.3 rad per 20 ms step on the turn's arm
+                       # that the bare robot does not train under. Applied on every start and resume; checkpoints unchanged
 spread_episode_starts: false  # train: before the first iteration of a run (and of each resume) move every world's episode
                        # clock to a random step, its turn command and pushes delayed as much, so that time-outs do not
                        # come all at once (rsl_rl's init_at_random_ep_len, in place). Off: every world starts together,

@@ -52,7 +52,13 @@ def action_std(path: Path) -> dict:
     actions = [str(a) for a in ((ckpt.get("infos") or {}).get("observation_layout") or {}).get("actions", [])]
     if len(actions) != std.numel():
         raise ValueError(f"{path}: {std.numel()} action stds but {len(actions)} action names in its layout")
-    at_cap = std >= float(hi) * (1 - 1e-6)
+    caps = torch.full_like(std, float(hi))
+    arm_cap = cfg.get("arm_std_max")  # the run's cap of the arm's actions (tailwarp.ppo_runner.cap_action_std)
+    if arm_cap is not None:
+        arm = torch.tensor([a.startswith("arm_") for a in actions], dtype=torch.bool)
+        caps[arm] = torch.clamp(caps[arm], max=float(arm_cap))
+    std = torch.minimum(std, caps)
+    at_cap = std >= caps * (1 - 1e-6)
     groups = {}
     for group, prefixes in GROUPS:
         idx = [i for i, a in enumerate(actions) if a.startswith(prefixes)]

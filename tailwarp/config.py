@@ -128,6 +128,7 @@ class TailwarpConfig:
     max_iterations: Optional[int] = None
     time_budget_s: Optional[float] = None
     env_compile: bool = False  # torch.compile the env's torch side (tailwarp.env.TailwarpEnv.compile_torch_side)
+    arm_std_max: Optional[float] = None  # train: cap of the arm actions' sampled std (tailwarp.ppo_runner.cap_action_std)
     spread_episode_starts: bool = False  # train: random episode clocks before the first iteration (TailwarpEnv.spread_episode_starts)
     seed: int = 0
     run_root: str = "runs"
@@ -304,6 +305,9 @@ def validate_config(cfg: DictConfig) -> None:
         raise ConfigError(f"resume: must be true, false or a run folder / checkpoint path, got {resume!r}")
     if resume not in (False, None) and cfg.init_from is not None:
         raise ConfigError("init_from: cannot be combined with resume (resume continues a run with its own weights)")
+    cap = cfg.get("arm_std_max")
+    if cap is not None and not (isinstance(cap, (int, float)) and not isinstance(cap, bool) and cap > 0):
+        raise ConfigError(f"arm_std_max: must be a positive number or null, got {cap!r}")
     init_curriculum = cfg.get("init_curriculum", "fresh")
     if init_curriculum not in INIT_CURRICULUM_CHOICES:
         raise ConfigError(f"init_curriculum: must be one of {', '.join(INIT_CURRICULUM_CHOICES)}, got {init_curriculum!r}")

@@ -213,6 +213,30 @@ class TailwarpRunner(OnPolicyRunner):
 # --------------------------------------------------------------------------------------------------
 # Policies for eval / play / export_policy
 # --------------------------------------------------------------------------------------------------
+def cap_action_std(runner: OnPolicyRunner, actions: list[str], prefix: str, cap: float) -> list[str]:
+    """Sample the actions whose name starts with ``prefix`` with a std of at most ``cap``: the actor's
+    Gaussian clamps its learned std per action (``std_range`` made a pair of ``[A]`` tensors; the other
+    actions keep the scalar range). The clamp happens where rsl_rl's own does, in the distribution's
+    ``update``, so sampling, log-probabilities and entropy all see it, and a capped std gets no gradient.
+    Nothing in the checkpoint changes (``std_range`` is not a parameter): apply it on every start and
+    resume. Returns the capped action names."""
+    actor = getattr(runner.alg, "_raw_actor", runner.alg.actor)
+    dist = getattr(actor, "distribution", None)
+    if dist is None or not hasattr(dist, "std_range"):
+        raise ValueError("cap_action_std: the actor has no Gaussian distribution with a std_range")
+    param = dist.std_param if dist.std_type == "scalar" else dist.log_std_param
+    if param.numel() != len(actions):
+        raise ValueError(f"cap_action_std: {param.numel()} action stds, {len(actions)} action names")
+    lo, hi = float(torch.as_tensor(dist.std_range[0]).min()), torch.as_tensor(dist.std_range[1])
+    ids = [i for i, a in enumerate(actions) if a.startswith(prefix)]
+    high = torch.broadcast_to(hi.to(param.device, torch.float32), param.shape).clone()
+    high[ids] = torch.clamp(high[ids], max=float(cap))
+    low = torch.full_like(high, lo)
+    dist.std_range = [low, high]
+    dist.log_std_range = [low.log(), high.log()]
+    return [actions[i] for i in ids]
+
+
 def make_policy_runner(cfg: DictConfig, env, checkpoint: str | os.PathLike | None = None,
                        device: str | None = None) -> tuple[TailwarpRunner, dict]:
     """An rsl_rl runner for ``env`` (no run folder, no logging) with a checkpoint's actor and critic

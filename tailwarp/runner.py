@@ -50,7 +50,7 @@ from tailwarp.manifest import (
     read_manifest,
     write_manifest,
 )
-from tailwarp.ppo_runner import TailwarpRunner, TimeBudgetReached, make_policy_runner  # noqa: F401
+from tailwarp.ppo_runner import TailwarpRunner, TimeBudgetReached, cap_action_std, make_policy_runner  # noqa: F401
 from tailwarp.progress import TrainingProgress
 from tailwarp.runs import (  # noqa: F401  (the helpers other modes use, re-exported from here)
     TrainError,
@@ -364,6 +364,9 @@ def train(cfg: DictConfig, env_factory: Callable[[DictConfig], Any] | None = Non
                 env.load_curriculum_state(start_curriculum)
         runner.iterations_done = start
         env.set_iteration(start)
+        capped = []
+        if run_cfg.get("arm_std_max") is not None:
+            capped = cap_action_std(runner, layout["actions"], "arm_", float(run_cfg.arm_std_max))
 
         label = f"[{task}/{robot}/stage{stage} seed{int(cfg.seed)}]"
         if main:
@@ -371,6 +374,10 @@ def train(cfg: DictConfig, env_factory: Callable[[DictConfig], Any] | None = Non
                                        start_path if not resuming else None, start_ckpt, dist, device,
                                        resuming, env)
             _print_header(label, run_dir, runner, start, total, start_path, resuming, device, cfg)
+            if run_cfg.get("arm_std_max") is not None:
+                print(f"{label} arm_std_max={float(run_cfg.arm_std_max):g}: " + (
+                    f"{len(capped)} arm actions sampled with a std of at most that" if capped
+                    else "this robot's policy drives no arm joint, nothing to cap"), flush=True)
             if start_curriculum is not None:
                 values = {k: v for k, v in start_curriculum.items() if k not in ("name", "iteration")}
                 print(f"{label} init_curriculum=checkpoint: {start_curriculum['name']} starts from {start_path}'s "

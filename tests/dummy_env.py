@@ -111,6 +111,7 @@ class DummyEnv(VecEnv):
     def step(self, actions: torch.Tensor):
         if self.fail_at_step is not None and self.step_count >= self.fail_at_step:
             raise RuntimeError("dummy env failure")
+        self.last_actions = actions.detach().clone()  # what the policy sampled (tests of its noise)
         self.state.mul_(0.8).add_(0.2 * actions.clamp(-1, 1))
         err = ((self.state - self.target) ** 2).mean(dim=1)
         rewards = torch.exp(-4.0 * err)

@@ -17,14 +17,15 @@ LEGS = [f"{leg}_{j}" for leg in ("FR", "FL", "HR", "HL") for j in ("hip_abad", "
 ARM = ["arm_waist", "arm_shoulder"]
 
 
-def _policy(folder: Path, std: list[float], actions: list[str], cap: float = 0.5) -> Path:
+def _policy(folder: Path, std: list[float], actions: list[str], cap: float = 0.5, arm_cap=None) -> Path:
     folder.mkdir(parents=True)
     save_checkpoint(folder / "policy.pt", {
         "actor_state_dict": {"distribution.std_param": torch.tensor(std)}, "critic_state_dict": {}, "iter": 7,
         "infos": {"observation_layout": {"actions": actions}}})
     (folder / "manifest.json").write_text('{"checkpoint": "policy.pt"}')
     (folder / "config.yaml").write_text(yaml.safe_dump(
-        {"agent": {"actor": {"distribution_cfg": {"init_std": 1.0, "std_range": [1e-6, cap]}}}}))
+        {"agent": {"actor": {"distribution_cfg": {"init_std": 1.0, "std_range": [1e-6, cap]}}},
+         "arm_std_max": arm_cap}))
     return folder
 
 
@@ -40,6 +41,9 @@ def test_groups_are_clamped_by_the_runs_cap_and_counted_at_it(tmp_path, capsys):
     assert rows[0]["iterations"] == 7 and rows[0]["cap"] == 0.5
     out = capsys.readouterr().out
     assert "turn-widowx" in out and "0.50 (6/6)" in out and "0.45 (1/2)" in out
+    # a run with arm_std_max samples its arm at that cap
+    capped = _policy(tmp_path / "capped", std, LEGS + ARM, arm_cap=0.1)
+    assert ds.main([str(capped)])[0]["groups"]["arm"] == {"mean": pytest.approx(0.1), "at_cap": 2, "n": 2}
     # a legs-only robot has no arm column
     bare = _policy(tmp_path / "turn-none", [0.3] * 12, LEGS)
     assert "arm" not in ds.main([str(bare)])[0]["groups"]

@@ -265,6 +265,26 @@ def test_init_curriculum_checkpoint_is_refused_where_there_is_nothing_to_carry(t
         validate_config(compose(*TINY, f"init_from={src}", "init_curriculum=yes"))
 
 
+def test_arm_std_max_samples_the_arms_actions_with_less_noise(tmp_path, capsys):
+    # init_std 1.0 for every action; arm_std_max=0.02 caps the arm's, on the first rollout already
+    wide = ["agent.actor.distribution_cfg.init_std=1.0", "num_envs=64"]
+    run = _train(tmp_path, *wide, "arm_std_max=0.02", "max_iterations=1")
+    acts = dummy_env.INSTANCES[-1].last_actions
+    legs = len(dummy_env.LEG_JOINTS)
+    assert acts[:, :legs].std(0).mean() > 0.6 and acts[:, legs:].std(0).max() < 0.2
+    assert "arm_std_max=0.02: 6 arm actions sampled with a std of at most that" in capsys.readouterr().out
+    # on resume it applies again (not saved in the checkpoint; the run's config carries it)
+    _train(tmp_path, *wide, f"resume={run}", "max_iterations=2")
+    assert dummy_env.INSTANCES[-1].last_actions[:, legs:].std(0).max() < 0.2
+    # without it the arm is as noisy as the legs; a legs-only robot is told there is nothing to cap
+    _train(tmp_path, *wide, "max_iterations=1")
+    assert dummy_env.INSTANCES[-1].last_actions[:, legs:].std(0).mean() > 0.6
+    _train(tmp_path, *wide, "robot=none", "arm_std_max=0.02", "max_iterations=1")
+    assert "drives no arm joint, nothing to cap" in capsys.readouterr().out
+    with pytest.raises(ConfigError, match="arm_std_max: must be a positive number or null, got -1"):
+        validate_config(compose(*TINY, "arm_std_max=-1"))
+
+
 def test_init_from_a_checkpoint_with_pickled_objects_is_refused_before_anything_runs(tmp_path):
     marker = tmp_path / "PWNED"
 
@@ -423,3 +443,21 @@ def test_logger_without_per_step_sync_keeps_rsl_rls_episode_buffers():
     assert torch.allclose(ours.cur_reward_sum, theirs.cur_reward_sum)
     assert torch.equal(ours.cur_episode_length, theirs.cur_episode_length)
     assert ours.ep_extras == theirs.ep_extras
+
+
+@pytest.mark.parametrize("std_type", ["scalar", "log"])
+def test_cap_action_std_clamps_only_the_named_actions(std_type):
+    from types import SimpleNamespace
+
+    from rsl_rl.modules.distribution import GaussianDistribution
+
+    from tailwarp.ppo_runner import cap_action_std
+
+    dist = GaussianDistribution(4, init_std=0.9, std_range=(1e-6, 0.8), std_type=std_type)
+    runner = SimpleNamespace(alg=SimpleNamespace(actor=SimpleNamespace(distribution=dist)))
+    names = ["FR_hip", "FR_knee", "arm_waist", "arm_elbow"]
+    assert cap_action_std(runner, names, "arm_", 0.25) == ["arm_waist", "arm_elbow"]
+    dist.update(torch.zeros(3, 4))
+    assert torch.allclose(dist.std, torch.tensor([0.8, 0.8, 0.25, 0.25]).expand(3, 4))  # legs at the preset's 0.8
+    with pytest.raises(ValueError, match="4 action stds, 3 action names"):
+        cap_action_std(runner, names[:3], "arm_", 0.25)
