@@ -1,6 +1,6 @@
 """What does the WidowX turn policy do with its arm in a 135° turn, and what is that worth?
 
-    python scripts/diagnose_turn_arm.py [--zoo runs/zoo] [--speeds 3.0,4.5] [--repeats 8]
+    python scripts/diagnose_turn_arm.py [--zoo runs/zoo] [--speeds 3.0,4.5] [--repeats 8] [--arm-noise 0.8]
 
 The paper (Fig. dis1): while turning, the arm swings to the side opposite the centrifugal force (the
 inside of the turn) and back to the centre after it. For the shipped WidowX turn policy, in the
@@ -12,6 +12,9 @@ per commanded speed:
 - falls and the median push-out (the evaluation's definition), as trained and with the arm held at
   its nominal pose (its actions set to 0, the legs still the policy's). A what-if: the legs' policy
   was trained with the arm moving, so holding it is off their training distribution;
+- with `--arm-noise STD`, also with noise of that std added to the arm's actions (the legs' mean
+  actions unchanged): the arm as PPO samples it in training (the preset's cap, 0.8), which the legs
+  learn to ride;
 - what the arm's motion costs: Table I's joint-velocity, torque and smoothness penalties (k·f per
   step, the task's coefficients) over the legs' and the arm's joints, in the second after the command.
 """
@@ -43,7 +46,21 @@ def arm_lateral_m(env) -> torch.Tensor:
     return -torch.sin(yaw) * d[:, 0] + torch.cos(yaw) * d[:, 1]
 
 
-def run(folder: str, speeds: list[float], repeats: int, hold_arm: bool) -> list[dict]:
+def arm_noisy(policy, arm_columns: torch.Tensor, std: float, seed: int = 0):
+    """``policy`` with Gaussian noise of ``std`` (policy units) added to the arm's actions, as PPO samples
+    them in training (the legs keep their mean actions): what the legs ride while they learn."""
+    gen = torch.Generator().manual_seed(seed)
+
+    def act(obs):
+        a = policy(obs).clone()
+        cols = arm_columns.to(a.device)
+        a[:, cols] += std * torch.randn(a.shape[0], len(cols), generator=gen).to(a.device)
+        return a
+
+    return act
+
+
+def run(folder: str, speeds: list[float], repeats: int, hold_arm: bool, arm_noise: float = 0.0) -> list[dict]:
     cfg = folder_eval_config(folder)
     s = TurnSettings(speeds_mps=tuple(speeds), repeats=repeats)
     env = make_env(cfg, num_envs=len(speeds) * repeats)
@@ -51,6 +68,8 @@ def run(folder: str, speeds: list[float], repeats: int, hold_arm: bool) -> list[
         act = folder_policy(folder, cfg, env)
         if hold_arm:
             act = arm_held(act, arm_action_columns(env))
+        if arm_noise > 0:
+            act = arm_noisy(act, arm_action_columns(env), arm_noise)
         lateral, penalties = [], []
         general = cfg.task.rewards.general
         k = [float(general[name].k) for name, _ in PENALTIES]
@@ -93,22 +112,27 @@ def main(argv=None) -> None:
     ap.add_argument("--zoo", default="runs/zoo")
     ap.add_argument("--speeds", default="3.0,4.5")
     ap.add_argument("--repeats", type=int, default=8)
+    ap.add_argument("--arm-noise", type=float, default=0.0,
+                    help="also run with this std of noise on the arm's actions (the preset's 0.8: training's)")
     args = ap.parse_args(argv)
     speeds = [float(v) for v in args.speeds.split(",")]
     torch.manual_seed(0)
     print("| policy | commanded (m/s) | falls | median push-out (m) | arm lateral offset, 0.5 s before / 1 s after the command / peak after (m, + = inside) |")
     print("|---|---|---|---|---|")
-    rows = {hold: run(f"{args.zoo}/turn-widowx", speeds, args.repeats, hold) for hold in (False, True)}
-    for hold, label in ((False, "as trained"), (True, "arm held at nominal")):
-        for r in rows[hold]:
+    variants = [("as trained", False, 0.0), ("arm held at nominal", True, 0.0)]
+    if args.arm_noise > 0:
+        variants.append((f"arm noise std {args.arm_noise:g}", False, args.arm_noise))
+    rows = {label: run(f"{args.zoo}/turn-widowx", speeds, args.repeats, hold, noise) for label, hold, noise in variants}
+    for label, _, _ in variants:
+        for r in rows[label]:
             print(f"| {label} | {r['speed']:g} | {r['falls']}/{r['episodes']} | {r['pushout_m']:.2f} | "
                   f"{r['lateral_before_m']:+.3f} / {r['lateral_after_m']:+.3f} / {r['lateral_peak_m']:+.3f} |")
     names = [name for name, _ in PENALTIES]
     print(f"\nTable I penalties, k·f per step in the second after the command, legs / arm ({', '.join(names)}):")
     print("| policy | commanded (m/s) | " + " | ".join(names) + " |")
     print("|---|---|" + "---|" * len(names))
-    for hold, label in ((False, "as trained"), (True, "arm held at nominal")):
-        for r in rows[hold]:
+    for label, _, _ in variants:
+        for r in rows[label]:
             pen = r["penalties"]
             print(f"| {label} | {r['speed']:g} | " + " | ".join(f"{pen['legs'][n]:.3f} / {pen['arm'][n]:.3f}" for n in names) + " |")
 

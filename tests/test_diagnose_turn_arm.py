@@ -46,3 +46,12 @@ def test_held_arm_stays_on_the_centre_line():
     pen = row["penalties"]
     assert pen["arm"]["smoothness"] == 0.0  # held: the arm's q_des never changes
     assert pen["legs"]["smoothness"] < 0 and pen["legs"]["joint_velocity"] < 0 and pen["arm"]["torque"] <= 0
+
+
+def test_arm_noise_is_added_to_the_arm_columns_only_and_is_seeded():
+    mean = torch.zeros(2000, 5)
+    noisy = ta.arm_noisy(lambda obs: mean, torch.tensor([3, 4]), std=0.8, seed=1)
+    a, b = noisy(None), ta.arm_noisy(lambda obs: mean, torch.tensor([3, 4]), std=0.8, seed=1)(None)
+    assert torch.equal(a[:, :3], mean[:, :3]) and torch.equal(a, b)
+    assert a[:, 3:].std(0).sub(0.8).abs().max() < 0.05 and a[:, 3:].mean(0).abs().max() < 0.06
+    assert torch.equal(mean, torch.zeros(2000, 5))  # the policy's own output is left alone
