@@ -211,7 +211,7 @@ class TailwarpRunner(OnPolicyRunner):
 
 
 # --------------------------------------------------------------------------------------------------
-# Policies for eval / play / export_policy
+# Exploration noise
 # --------------------------------------------------------------------------------------------------
 def cap_action_std(runner: OnPolicyRunner, actions: list[str], prefix: str, cap: float) -> list[str]:
     """Sample the actions whose name starts with ``prefix`` with a std of at most ``cap``: the actor's
@@ -237,6 +237,9 @@ def cap_action_std(runner: OnPolicyRunner, actions: list[str], prefix: str, cap:
     return [actions[i] for i in ids]
 
 
+# --------------------------------------------------------------------------------------------------
+# Policies for eval / play / export_policy
+# --------------------------------------------------------------------------------------------------
 def make_policy_runner(cfg: DictConfig, env, checkpoint: str | os.PathLike | None = None,
                        device: str | None = None) -> tuple[TailwarpRunner, dict]:
     """An rsl_rl runner for ``env`` (no run folder, no logging) with a checkpoint's actor and critic
