@@ -21,6 +21,9 @@ num_envs: 4096         # parallel simulated worlds
 max_iterations: null   # PPO iterations a training run ends at (its total, also on resume); null = task.max_iterations
 time_budget_s: null    # wall-clock seconds of training after which a run stops cleanly at the end of an iteration, saves,
                        # and is marked "paused" (resume=PATH continues it); null = no limit. For job time limits (Slurm, GPU leases)
+time_deadline_unix: null  # train: a Unix time (s, `date +%s`) at which a run stops as at time_budget_s (the earlier of the
+                       # two wins); null = none. For a job whose runs start late by varying compile times: scripts/gpu/train_round.sh
+                       # sets it to the round's backstop less a margin, so that a run that started late still pauses cleanly
 env_compile: false     # true: torch.compile the env's torch side (state update, observations, rewards, terminations) into
                        # fused kernels; ~30 s of compiling at start. Same numbers (tests/test_env.py); on the CPU it cut
                        # those parts 1.4-3.9x at 1024 worlds. H200, WidowX turn (docs/bench/h200-compile-*.json): env

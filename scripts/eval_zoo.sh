@@ -23,13 +23,13 @@ commands=(
   "$E task=aerial checkpoint=[$Z/aerial-none,$Z/aerial-widowx,$Z/aerial-viperx] +eval.aerial.heights_m=[1.0,1.25,1.5] +eval.aerial.angles_deg=[45,60,75,90] out=$C/aerial_eased"
   # the paper's ranges on a finer grid (7 heights x 5 angles, 1.5-2.25 m x 90-120 deg): is a landing rate a grid's luck?
   "$E task=aerial checkpoint=[$Z/aerial-none,$Z/aerial-widowx,$Z/aerial-viperx] +eval.aerial.heights_m=[1.5,1.625,1.75,1.875,2.0,2.125,2.25] +eval.aerial.angles_deg=[90,97.5,105,112.5,120] out=$C/aerial_dense"
-  "$E task=balance checkpoint=[$Z/balance-none,$Z/balance-widowx] out=$C/balance"
+  "$E task=balance checkpoint=[$Z/balance-none,$Z/balance-widowx,$Z/balance-widowx-locked] out=$C/balance"
   "$E task=balance checkpoint=[$Z/balance-none,$Z/balance-widowx] +eval.actions=sample out=$C/balance_sample"
   "$E task=turn stage=2 checkpoint=[$Z/turn-none,$Z/turn-widowx] out=$C/turn"
-  "$E task=turn stage=2 checkpoint=[$Z/turn-none,$Z/turn-widowx] +eval.turn.repeats=8 +eval.turn.speeds_mps=[2.5,3.0,3.5,4.5] out=$C/turn_repeats"
+  "$E task=turn stage=2 checkpoint=[$Z/turn-none,$Z/turn-widowx,$Z/turn-widowx-locked] +eval.turn.repeats=8 +eval.turn.speeds_mps=[2.5,3.0,3.5,4.5] out=$C/turn_repeats"
   "$E task=turn stage=2 checkpoint=[$Z/turn-none,$Z/turn-widowx] +eval.turn.repeats=8 +eval.turn.speeds_mps=$T2 +eval.turn.turn_angle_deg=45 out=$C/turn_45deg"
   "$E task=turn stage=2 checkpoint=[$Z/turn-none,$Z/turn-widowx] +eval.turn.repeats=8 +eval.turn.speeds_mps=$T2 +eval.turn.turn_angle_deg=90 out=$C/turn_90deg"
-  "$E task=turn stage=2 checkpoint=[$Z/turn-none,$Z/turn-widowx] +eval.turn.repeats=32 +eval.turn.speeds_mps=[2.5,3.0,3.5,4.5] out=$C/turn_32"
+  "$E task=turn stage=2 checkpoint=[$Z/turn-none,$Z/turn-widowx,$Z/turn-widowx-locked] +eval.turn.repeats=32 +eval.turn.speeds_mps=[2.5,3.0,3.5,4.5] out=$C/turn_32"
   # the arm's motion or its mass? The arm held at its nominal pose, the legs the policy's (eval.hold_arm)
   "$E task=aerial checkpoint=[$Z/aerial-widowx,$Z/aerial-viperx] +eval.hold_arm=true out=$C/aerial_held_arm"
   "$E task=balance checkpoint=$Z/balance-widowx +eval.hold_arm=true out=$C/balance_held_arm"
@@ -69,6 +69,8 @@ if [ "$status" -eq 0 ]; then
   "$PY" scripts/plot_results.py --compare "$C" --out "$FIGURE" || status=1  # docs/figures/results-vs-paper.png from the comparisons
   # the arm's push-out difference beyond episode noise (bootstrap interval), from the 32-episode turns
   [ "$status" -eq 0 ] && { "$PY" scripts/compare_pushout.py "$C/turn_32" --out "$C/turn_32/pushout_stats.md" > /dev/null || status=1; }
+  # the arm's motion against the same robot trained with its arm locked (robot.arm_locked=true)
+  [ "$status" -eq 0 ] && { "$PY" scripts/compare_pushout.py "$C/turn_32" --a widowx-locked --b widowx --out "$C/turn_32/pushout_stats_locked.md" > /dev/null || status=1; }
   [ "$status" -eq 0 ] && echo "[eval_zoo] done: $Z/*/eval, $C/*, $FIGURE"
 fi
 exit "$status"

@@ -24,7 +24,7 @@ from omegaconf import OmegaConf
 from tailwarp.eval.metrics import pushout_friction_brackets
 from tailwarp.eval.results import PAPER
 
-ROBOTS = ("none", "widowx", "viperx")
+ROBOTS = ("none", "widowx", "widowx-locked", "viperx")  # widowx-locked: the arm robot trained with its arm locked (no paper figure)
 SIM_CONF = Path(__file__).resolve().parents[1] / "conf" / "sim" / "default.yaml"
 
 
@@ -43,6 +43,11 @@ def load(compare: Path, name: str) -> dict[str, dict]:
     return out
 
 
+def _paper(robot: str, series: str, figures: dict, scale: float = 1.0) -> list[tuple]:
+    """The paper's bar for ``robot``, or none where the paper has no figure for it (widowx-locked)."""
+    return [(robot, series, scale * figures[robot])] if robot in figures else []
+
+
 def panels(compare: Path) -> list[dict]:
     """What each panel draws: a title, a y label, and bars ``(group, series, value)``."""
     out = []
@@ -50,11 +55,11 @@ def panels(compare: Path) -> list[dict]:
     if aerial:
         bars = []
         for r, m in aerial.items():
-            bars += [(r, "ours", m["max_rotation_deg_0_5s"]), (r, "paper", PAPER["aerial"]["max_rotation_deg_0_5s"][r])]
+            bars += [(r, "ours", m["max_rotation_deg_0_5s"])] + _paper(r, "paper", PAPER["aerial"]["max_rotation_deg_0_5s"])
         out.append({"title": "aerial: rotation toward upright in 0–0.5 s", "ylabel": "degrees", "bars": bars})
         bars = []
         for r, m in aerial.items():
-            bars += [(r, "ours", 12 * m["success_rate"]), (r, "paper", 12 * PAPER["aerial"]["success_rate"][r])]
+            bars += [(r, "ours", 12 * m["success_rate"])] + _paper(r, "paper", PAPER["aerial"]["success_rate"], 12)
         out.append({"title": "aerial: landings on the feet (of 12 drops)", "ylabel": "drops", "bars": bars})
     mean, sample = load(compare, "balance"), load(compare, "balance_sample")
     if mean:
@@ -63,7 +68,7 @@ def panels(compare: Path) -> list[dict]:
             bars.append((r, "ours, mean actions", 100 * m["survival_rate"]))
             if r in sample:
                 bars.append((r, "ours, sampled actions", 100 * sample[r]["survival_rate"]))
-            bars.append((r, "paper", 100 * PAPER["balance"]["survival_rate"][r]))
+            bars += _paper(r, "paper", PAPER["balance"]["survival_rate"], 100)
         out.append({"title": "balance: survival over the impulse grid", "ylabel": "%", "bars": bars})
     turn = load(compare, "turn_repeats")
     if turn:

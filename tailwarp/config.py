@@ -127,6 +127,7 @@ class TailwarpConfig:
     num_envs: int = 4096
     max_iterations: Optional[int] = None
     time_budget_s: Optional[float] = None
+    time_deadline_unix: Optional[float] = None  # train: a Unix time at which a run pauses as at time_budget_s
     env_compile: bool = False  # torch.compile the env's torch side (tailwarp.env.TailwarpEnv.compile_torch_side)
     arm_std_max: Optional[float] = None  # train: cap of the arm actions' sampled std (tailwarp.ppo_runner.cap_action_std)
     spread_episode_starts: bool = False  # train: random episode clocks before the first iteration (TailwarpEnv.spread_episode_starts)

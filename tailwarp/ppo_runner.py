@@ -119,23 +119,33 @@ class TailwarpRunner(OnPolicyRunner):
         self.iterations_done = 0
         self._last_saved: int | None = None
         self.time_budget_s: float | None = None  # set by train() from cfg.time_budget_s
+        self.deadline_unix: float | None = None  # set by train() from cfg.time_deadline_unix
         self._budget_t0 = time.monotonic()
 
     # -- iteration bookkeeping --------------------------------------------------------------------
     def _on_iteration(self, it: int) -> None:
         self.iterations_done = it
-        if self.time_budget_s is not None and self._budget_spent():
+        if (self.time_budget_s is not None or self.deadline_unix is not None) and (why := self._budget_spent()):
             self.save_checkpoint(it)
-            raise TimeBudgetReached(f"time_budget_s={self.time_budget_s:g} spent after iteration {it}")
+            raise TimeBudgetReached(f"{why} after iteration {it}")
 
-    def _budget_spent(self) -> bool:
-        """Whether the wall-clock budget is spent; under torch.distributed rank 0 decides for all ranks."""
-        spent = time.monotonic() - self._budget_t0 >= self.time_budget_s
+    def _budget_spent(self) -> str:
+        """Why the run must stop now ("" while it may go on): ``time_budget_s`` seconds of training spent,
+        or the wall clock past ``time_deadline_unix``. Under torch.distributed rank 0 decides for all ranks."""
+        why = ""
+        if self.time_budget_s is not None and time.monotonic() - self._budget_t0 >= self.time_budget_s:
+            why = f"time_budget_s={self.time_budget_s:g} spent"
+        elif self.deadline_unix is not None and time.time() >= self.deadline_unix:
+            why = f"time_deadline_unix={self.deadline_unix:.0f} passed"
+        spent = bool(why)
         if self.is_distributed:
             flag = torch.tensor([float(spent)], device=self.device)
             torch.distributed.broadcast(flag, src=0)
-            spent = bool(flag.item())
-        return spent
+            if bool(flag.item()) and not why:
+                why = "rank 0's time budget spent"
+            elif not flag.item():
+                why = ""
+        return why
 
     def learn_to(self, total: int, progress: TrainingProgress | None = None) -> None:
         """Train until ``total`` iterations are done (continuing from ``iterations_done``)."""

@@ -399,6 +399,7 @@ def train(cfg: DictConfig, env_factory: Callable[[DictConfig], Any] | None = Non
         progress = TrainingProgress(label, start, total, enabled=main, extra=curriculum_values)
         t0 = time.monotonic()
         runner.time_budget_s = None if cfg.get("time_budget_s") is None else float(cfg.time_budget_s)
+        runner.deadline_unix = None if cfg.get("time_deadline_unix") is None else float(cfg.time_deadline_unix)
         runner._budget_t0 = t0
         try:
             runner.learn_to(total, progress)

@@ -9,6 +9,7 @@ import os
 import subprocess
 import sys
 import tarfile
+import time
 from pathlib import Path
 
 REPO = Path(__file__).resolve().parents[1]
@@ -63,6 +64,8 @@ def test_train_round_unpacks_resumes_and_packs(tmp_path):
     calls = (tmp_path / "calls.txt").read_text().splitlines()
     aerial = next(c for c in calls if "task=aerial" in c)
     assert aerial.startswith("-s INT 90 python -m tailwarp")  # BUDGET + STARTUP backstop
+    deadline = int(next(a for a in aerial.split() if a.startswith("time_deadline_unix=")).split("=")[1])
+    assert 0 < deadline - time.time() <= 60 + 30 - 40  # BUDGET + STARTUP - MARGIN from the round's start
     assert "time_budget_s=60" in aerial and "agent.a=1 agent.c=[1e-6,0.5] agent.b=2 c.g={term:x,min:0.8}" in aerial and "num_envs=64" in aerial
     out = sorted(p.name for p in (tmp_path / "out").iterdir())
     assert out == ["logs.tgz", "run-turn-none-stage2.tgz"]  # the stub trained nothing new for aerial
@@ -140,3 +143,24 @@ def test_train_round_gives_a_locked_arm_job_its_own_run_folder(tmp_path):
     res = subprocess.run(["bash", str(REPO / "scripts/gpu/train_round.sh"), "balance:widowx:1:10:robot.arm_locked=true",
                           "balance:widowx:1:10:robot.arm_locked=true,agent.a=3"], cwd=REPO, env=env, capture_output=True, text=True)
     assert res.returncode == 2 and "two jobs for balance/widowx-locked/stage1" in res.stderr
+
+
+def test_train_round_bundles_more_than_seven_packs_and_unpacks_the_bundles(tmp_path):
+    # $OUT brings back 8 files at most: eight packs and the logs would lose one
+    combos = [(t, r, k) for t in ("turn", "balance") for r in ("none", "widowx") for k in (1, 2)]
+    env = _round_env(tmp_path)
+    for task, robot, stage in combos:
+        _fake_run(tmp_path / "runs", task, robot, stage)
+    res = subprocess.run(["bash", str(REPO / "scripts/gpu/train_round.sh")], cwd=REPO, env=env, capture_output=True, text=True)
+    assert res.returncode == 0, res.stderr
+    out = sorted(p.name for p in (tmp_path / "out").iterdir())
+    assert out == ["logs.tgz", "packs_0.tar", "packs_1.tar", "packs_2.tar"]
+    # a fresh machine: the bundles unpack into the run root, and the job resumes its run
+    fresh = tmp_path / "fresh"
+    env2 = {**env, "OUT": str(fresh / "out"), "RUN_ROOT": str(fresh / "runs"), "UNPACK": str(tmp_path / "out")}
+    res = subprocess.run(["bash", str(REPO / "scripts/gpu/train_round.sh"), "balance:widowx:2:10"], cwd=REPO, env=env2,
+                         capture_output=True, text=True)
+    assert res.returncode == 0, res.stderr
+    assert res.stdout.count("[round] unpacked") == 8
+    assert "balance/widowx/stage2 iterations=10 resume=true" in res.stdout
+    assert all((fresh / "runs" / t / r / f"stage{k}").is_dir() for t, r, k in combos)

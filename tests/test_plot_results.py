@@ -43,6 +43,11 @@ def test_bars_are_the_shipped_metrics_and_the_papers(tmp_path):
     scatter = [p for p in pr.panels(tmp_path / "t") if "points" in p]
     assert len(scatter) == 1 and scatter[0]["points"] == [("widowx", 3.1, 2.0)]
     assert scatter[0]["paper"]["widowx"] == PAPER["turn"]["pushout_max_m_4.5"]["widowx"]
+    # the locked-arm variant gets its own bar, and no paper bar (the paper has no locked-arm figure)
+    (tmp_path / "b" / "balance" / "widowx-locked").mkdir(parents=True)
+    (tmp_path / "b" / "balance" / "widowx-locked" / "metrics.json").write_text(json.dumps({"survival_rate": 0.25}))
+    (bars,) = [p["bars"] for p in pr.panels(tmp_path / "b")]
+    assert bars == [("widowx-locked", "ours, mean actions", 25.0)]
     # the friction bound drawn under the points uses the floor's friction every policy ran on
     assert scatter[0]["mu"] == OmegaConf.load(REPO / "conf" / "sim" / "default.yaml").floor_friction
     # every shipped episode lies above the bound (a point below it would mean a wrong metric or bound)

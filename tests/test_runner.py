@@ -417,6 +417,18 @@ def test_time_budget_pauses_cleanly_and_resume_finishes(tmp_path):
     assert _names(run)[-1] == "model_4.pt"
 
 
+def test_time_deadline_pauses_like_the_budget_and_a_later_one_lets_it_run(tmp_path, capsys):
+    import time
+
+    run = _train(tmp_path, "max_iterations=3", "time_deadline_unix=1")  # 1970: passed at once
+    m = _manifest(run)
+    assert (m["status"], m["iterations_done"], m["checkpoint"]) == ("paused", 1, "model_1.pt")
+    assert "time_deadline_unix=1 passed after iteration 1: paused" in capsys.readouterr().out
+    later = int(time.time()) + 3600  # an hour away: only max_iterations ends the run
+    assert _train(tmp_path, f"resume={run}", f"time_deadline_unix={later}") == run
+    assert (_manifest(run)["status"], _manifest(run)["iterations_done"]) == ("finished", 3)
+
+
 def test_logger_without_per_step_sync_keeps_rsl_rls_episode_buffers():
     """TailwarpLogger defers rsl_rl's per-step nonzero()/cpu() to once per iteration: the same returns
     and lengths reach rewbuffer/lenbuffer, in the same order, and the running sums match."""

@@ -19,7 +19,8 @@ ONE_EPISODE = {
 
 def test_the_zoo_ships_every_trained_policy():
     names = {p.name for p in ZOO}
-    assert {"aerial-none", "aerial-widowx", "aerial-viperx", "balance-none", "balance-widowx", "turn-none", "turn-widowx"} <= names
+    assert {"aerial-none", "aerial-widowx", "aerial-viperx", "balance-none", "balance-widowx", "turn-none", "turn-widowx",
+            "balance-widowx-locked", "turn-widowx-locked"} <= names
     for folder in ZOO:
         assert (folder / "policy.pt").stat().st_size < 4e6  # small enough to ship
         assert (folder / "eval" / "metrics.json").is_file()  # shipped with its evaluation
@@ -30,12 +31,13 @@ def test_shipped_policy_runs_one_evaluation_episode(folder, tmp_path, compose_cf
     from tailwarp.eval import run_eval
 
     m = json.loads((folder / "manifest.json").read_text())
-    task, robot = m["task"], m["robot"]
-    cfg = compose_cfg(f"task={task}", f"robot={robot}", "device=cpu", "mode=eval", f"checkpoint={folder}",
-                      f"out={tmp_path}")
+    task, robot = m["task"], m["robot"]  # robot: widowx-locked for the locked-arm variant (robot.arm_locked=true)
+    base, locked = robot.removesuffix("-locked"), robot.endswith("-locked")
+    cfg = compose_cfg(f"task={task}", f"robot={base}", f"robot.arm_locked={str(locked).lower()}", "device=cpu", "mode=eval",
+                      f"checkpoint={folder}", f"out={tmp_path}")
     out = run_eval(cfg, {task: ONE_EPISODE[task]})
     metrics = json.loads((out / "metrics.json").read_text())
-    assert metrics["task"] == task and metrics["robot"] == robot
+    assert metrics["task"] == task and metrics["robot"] == base
     assert metrics["checkpoint"].endswith("policy.pt")
 
 

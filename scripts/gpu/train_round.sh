@@ -14,7 +14,11 @@
 # $OUT/run-*.tgz. Measured on an H200 (README Results): runs side by side share the GPU's throughput
 # (7 runs x 31 k = one run's 216 k env steps/s at 4096 worlds), so prefer one run with more worlds.
 set -u
-BUDGET=${BUDGET:-480}; NUM_ENVS=${NUM_ENVS:-4096}; RUN_ROOT=${RUN_ROOT:-runs}; STARTUP=${STARTUP:-90}
+BUDGET=${BUDGET:-480}; NUM_ENVS=${NUM_ENVS:-4096}; RUN_ROOT=${RUN_ROOT:-runs}; STARTUP=${STARTUP:-90}; MARGIN=${MARGIN:-40}
+# Each run also pauses at DEADLINE (time_deadline_unix), MARGIN s before the backstop: a run whose start
+# took longer than STARTUP (session 13: five WidowX runs of eight began training 90 s after the bare
+# robot's, all compiling at once on a fresh machine) still pauses cleanly instead of being killed.
+DEADLINE=$(( $(date +%s) + BUDGET + STARTUP - MARGIN ))
 # Two jobs for one run folder would train it twice at once. It is also what an unquoted dict value does:
 # bash's brace expansion turns 'turn:none:2:9:c.g={a:1,b:2}' into two jobs, '...c.g=a:1' and '...c.g=b:2'
 # (session 5 lost both turn runs of a round to it). Quote every job that holds {...}.
@@ -53,7 +57,9 @@ mkdir -p "$OUT/logs"
 # UNPACK=DIR: first unpack DIR/run-*.tgz (what an earlier round packed) into RUN_ROOT, to resume on a fresh
 # machine. Carry DIR with `.devkit/b/env.sh` alone once the kit is installed (docs/training.md).
 if [ -n "${UNPACK:-}" ]; then
-  for f in "$UNPACK"/run-*.tgz; do
+  bundled=$(mktemp -d)  # packs bundled three to a tar by an earlier round (below)
+  for t in "$UNPACK"/packs_*.tar; do [ -e "$t" ] && tar xf "$t" -C "$bundled"; done
+  for f in "$UNPACK"/run-*.tgz "$bundled"/run-*.tgz; do
     [ -e "$f" ] || continue
     dest="$RUN_ROOT"
     case "$f" in *--*.tgz) tag=${f##*--}; dest="$(dirname "$RUN_ROOT")/${tag%.tgz}";; esac
@@ -81,7 +87,7 @@ for a in re.split(r",(?![^\[\]{}]*[\]}])", sys.argv[1]):
     if a and not a.startswith("run_root="): print(a)' "$extra" "$resume")
   timeout -s INT "$((BUDGET + STARTUP))" python -m tailwarp task="$task" robot="$robot" stage="$stage" device=cuda \
     num_envs="$NUM_ENVS" max_iterations="$iters" run_root="$root" resume=$resume \
-    time_budget_s="$BUDGET" agent.save_interval=25 "${extra_args[@]}" > "$log" 2>&1 &
+    time_budget_s="$BUDGET" time_deadline_unix="$DEADLINE" agent.save_interval=25 "${extra_args[@]}" > "$log" 2>&1 &
   pids+=($!)
 done
 for p in "${pids[@]}"; do wait "$p"; echo "[round] pid $p exit $?"; done
@@ -92,3 +98,14 @@ for root in "${roots[@]}"; do
   [ "$root" = "$RUN_ROOT" ] || python scripts/gpu/pack_runs.py "$root" "$OUT" --tag "$(basename "$root")"
 done
 tar czf "$OUT/logs.tgz" -C "$OUT" logs && rm -rf "$OUT/logs"
+# $OUT brings back at most 8 files of 16 MiB each (a pack is ~5 MB): with more than 7 packs, bundle them
+# three to a tar, packs_<k>.tar (session 13's first round of eight runs lost one pack to the count)
+packs=()
+for f in "$OUT"/run-*.tgz; do [ -e "$f" ] && packs+=("$(basename "$f")"); done
+if [ "${#packs[@]}" -gt 7 ]; then
+  for ((k = 0; k * 3 < ${#packs[@]}; k++)); do
+    group=("${packs[@]:k*3:3}")
+    tar cf "$OUT/packs_$k.tar" -C "$OUT" "${group[@]}" && (cd "$OUT" && rm "${group[@]}")
+    echo "[round] bundled ${group[*]} into packs_$k.tar"
+  done
+fi

@@ -2,12 +2,14 @@ mode: train
 device: cuda
 num_envs: 8192
 max_iterations: 3000
-time_budget_s: 395.0
+time_budget_s: 480.0
 env_compile: true
+arm_std_max: null
 spread_episode_starts: true
 seed: 0
 run_root: /work/main/runs_drop
 init_from: null
+init_curriculum: checkpoint
 resume: true
 checkpoint: null
 out: null

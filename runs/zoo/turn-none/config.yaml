@@ -2,12 +2,14 @@ mode: train
 device: cuda
 num_envs: 8192
 max_iterations: 3000
-time_budget_s: 490.0
+time_budget_s: 480.0
 env_compile: true
+arm_std_max: null
 spread_episode_starts: true
 seed: 0
-run_root: /work/main/runs
+run_root: /work/main/runs_armfree
 init_from: null
+init_curriculum: checkpoint
 resume: true
 checkpoint: null
 out: null
@@ -50,12 +52,39 @@ task:
       joint_velocity:
         fn: joint_vel_sq
         k: -0.005
+        params:
+          joints: legs
       torque:
         fn: torque_sq
         k: -0.002
+        params:
+          joints: legs
       smoothness:
         fn: action_smoothness
         k: -4.0
+        params:
+          joints: legs
+      arm_joint_velocity:
+        fn: joint_vel_sq
+        k:
+          run: -0.005
+          turn: 0.0
+        params:
+          joints: arm
+      arm_torque:
+        fn: torque_sq
+        k:
+          run: -0.002
+          turn: 0.0
+        params:
+          joints: arm
+      arm_smoothness:
+        fn: action_smoothness
+        k:
+          run: -4.0
+          turn: 0.0
+        params:
+          joints: arm
     reward_factor: 0.02
     combine: multiplicative
     objective:
