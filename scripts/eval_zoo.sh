@@ -24,6 +24,8 @@ commands=(
   # the paper's ranges on a finer grid (7 heights x 5 angles, 1.5-2.25 m x 90-120 deg): is a landing rate a grid's luck?
   "$E task=aerial checkpoint=[$Z/aerial-none,$Z/aerial-widowx,$Z/aerial-viperx] +eval.aerial.heights_m=[1.5,1.625,1.75,1.875,2.0,2.125,2.25] +eval.aerial.angles_deg=[90,97.5,105,112.5,120] out=$C/aerial_dense"
   "$E task=balance checkpoint=[$Z/balance-none,$Z/balance-widowx,$Z/balance-widowx-locked] out=$C/balance"
+  # walking at 2 m/s instead of 1: the locked-arm policy falls while walking at 1 m/s (9.2 % of the grid), at 0.5 / 2 / 3 m/s never
+  "$E task=balance checkpoint=[$Z/balance-none,$Z/balance-widowx,$Z/balance-widowx-locked] +eval.balance.speed_mps=2.0 out=$C/balance_2mps"
   "$E task=balance checkpoint=[$Z/balance-none,$Z/balance-widowx] +eval.actions=sample out=$C/balance_sample"
   "$E task=turn stage=2 checkpoint=[$Z/turn-none,$Z/turn-widowx] out=$C/turn"
   "$E task=turn stage=2 checkpoint=[$Z/turn-none,$Z/turn-widowx,$Z/turn-widowx-locked] +eval.turn.repeats=8 +eval.turn.speeds_mps=[2.5,3.0,3.5,4.5] out=$C/turn_repeats"
