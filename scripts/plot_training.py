@@ -1,13 +1,13 @@
 """Training curves of one or more run folders, from their TensorBoard events, on one figure.
 
-    python scripts/plot_training.py RUN_DIR [RUN_DIR ...] [--out curves.png] [--tags TAG,TAG,...]
+    python scripts/plot_training.py RUN_DIR [RUN_DIR ...] [--out curves.png] [--tags TAG,TAG,...] [--labels A,B,...]
 
 Every event file of a run is read (a resumed run writes one per round) and merged by iteration, the
 later file winning. Iterations in which no episode ended carry no per-episode means
 (`Episode_Reward/*`, `Episode_Termination/*`, `Episode/length_s`); logs written before session 6
 held zeros there, which are dropped (`drop_empty_iterations`). One panel per tag (default: mean step reward, policy std, mean episode length,
 survival, and every `Curriculum/*` value found), one line per run, labelled `<task>/<robot>/stage<k>`
-from the run's manifest. Rounds are marked with thin vertical lines where a run was resumed.
+from the run's manifest (runs sharing a label get their run root's name appended) or by `--labels`. Rounds are marked with thin vertical lines where a run was resumed.
 """
 
 from __future__ import annotations
@@ -60,17 +60,41 @@ def run_label(run_dir: Path) -> str:
     return Path(run_dir).name
 
 
+def run_labels(runs: list[Path]) -> list[str]:
+    """One label per run: ``run_label``, and where several runs share one, the name of each one's run
+    root (its config's ``run_root``: ``runs_armstd``), then its run folder's name, appended."""
+    labels = [run_label(r) for r in runs]
+    for extra in (_run_root_name, lambda r: Path(r).name):
+        seen = [labels.count(lb) for lb in labels]
+        labels = [f"{lb} ({extra(r)})" if n > 1 else lb for lb, n, r in zip(labels, seen, runs)]
+    return labels
+
+
+def _run_root_name(run_dir: Path) -> str:
+    cfg = Path(run_dir) / "config.yaml"
+    if cfg.is_file():
+        from omegaconf import OmegaConf
+
+        root = OmegaConf.load(cfg).get("run_root")
+        if root:
+            return Path(str(root)).name
+    return Path(run_dir).parents[3].name if len(Path(run_dir).parents) > 3 else "?"
+
+
 def resume_points(run_dir: Path) -> list[int]:
     m = Path(run_dir) / "manifest.json"
     return [int(r["at_iteration"]) for r in json.loads(m.read_text()).get("resumes", [])] if m.is_file() else []
 
 
-def plot(runs: list[Path], out: Path, tags: list[str] | None = None) -> list[str]:
-    """Write the figure; return the tags drawn."""
+def plot(runs: list[Path], out: Path, tags: list[str] | None = None, labels: list[str] | None = None) -> list[str]:
+    """Write the figure (one line per run, labelled ``labels`` or ``run_labels``); return the tags drawn."""
     import matplotlib.pyplot as plt
 
     from tailwarp.eval.figures import save_figure  # sets the Agg backend
 
+    if labels is not None and len(labels) != len(runs):
+        raise ValueError(f"{len(labels)} labels for {len(runs)} runs")
+    names = dict(zip(runs, labels if labels is not None else run_labels(runs)))
     data = {r: drop_empty_iterations(read_scalars(r)) for r in runs}
     if tags is None:
         found = set().union(*(d.keys() for d in data.values()))
@@ -86,7 +110,7 @@ def plot(runs: list[Path], out: Path, tags: list[str] | None = None) -> list[str
             if not series:
                 continue
             it = sorted(series)
-            (line,) = ax.plot(it, [series[i] for i in it], lw=1.2, label=run_label(r))
+            (line,) = ax.plot(it, [series[i] for i in it], lw=1.2, label=names[r])
             for p in resume_points(r):
                 ax.axvline(p, color=line.get_color(), lw=0.5, alpha=0.3)
         ax.set_title(tag, fontsize=10)
@@ -104,8 +128,11 @@ def main() -> None:
     ap.add_argument("runs", nargs="+", type=Path)
     ap.add_argument("--out", type=Path, default=Path("training_curves.png"))
     ap.add_argument("--tags", default=None, help="comma-separated TensorBoard tags (default: see above)")
+    ap.add_argument("--labels", default=None,
+                    help="comma-separated legend labels, one per run (default: task/robot/stage, made unique)")
     args = ap.parse_args()
-    tags = plot(args.runs, args.out, args.tags.split(",") if args.tags else None)
+    tags = plot(args.runs, args.out, args.tags.split(",") if args.tags else None,
+                args.labels.split(",") if args.labels else None)
     print(f"wrote {args.out} ({len(args.runs)} runs; {', '.join(tags)})")
 
 

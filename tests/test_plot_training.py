@@ -44,6 +44,22 @@ def test_rounds_are_merged_and_the_figure_is_written(tmp_path):
         pt.read_scalars(tmp_path)
 
 
+def test_runs_sharing_a_label_are_told_apart_by_their_run_root(tmp_path):
+    a = _run(tmp_path / "x", "widowx", [range(0, 3)])
+    b = _run(tmp_path / "y", "widowx", [range(0, 3)])
+    c = _run(tmp_path / "z", "none", [range(0, 3)])
+    (a / "config.yaml").write_text("run_root: ./runs_armfree\n")
+    (b / "config.yaml").write_text("run_root: /work/main/runs_armstd\n")
+    assert pt.run_labels([a, b, c]) == ["turn/widowx/stage2 (runs_armfree)", "turn/widowx/stage2 (runs_armstd)",
+                                        "turn/none/stage2"]
+    (b / "config.yaml").write_text("run_root: ./runs_armfree\n")  # the same root too: then the run folder's name
+    b = b.rename(b.parent / "20260101-000000-seed1")
+    assert pt.run_labels([a, b]) == ["turn/widowx/stage2 (runs_armfree) (widowx)",
+                                     "turn/widowx/stage2 (runs_armfree) (20260101-000000-seed1)"]
+    with pytest.raises(ValueError, match="1 labels for 2 runs"):
+        pt.plot([a, b], tmp_path / "f.png", labels=["only one"])
+
+
 def test_iterations_without_an_ended_episode_are_dropped_from_episode_means():
     old = {"Episode/length_s": {0: 0.5, 1: 0.0, 2: 9.5}, "Episode_Reward/lin_vel": {0: 3.0, 1: 0.0, 2: 800.0},
            "Train/mean_step_reward": {0: 1.0, 1: 2.0, 2: 3.0}}
