@@ -117,7 +117,11 @@ class SurvivalScale(Curriculum):
     `scale` starts at `start`, grows by `step` after every iteration whose survival (`stats[signal]`:
     `push_survival` or `episode_survival`) is at least `promote_at`, shrinks by `step` after one below
     `demote_below` (null: never), and stays within [`start`, `max`]. Iterations where the signal is
-    undefined (no push, or no episode ended) leave it unchanged. Subclasses name the value it answers.
+    undefined (no push, or no episode ended) leave it unchanged, and so do the first
+    `settle_iterations` (default 0) of every start and resume: the signal lags the episodes' clocks
+    there (session 13: a run's pushes come before their falls, so push survival read 1.0 for the
+    first ~5 iterations with pushes and the scale was promoted ~0.16 at every resume). Subclasses name
+    the value it answers.
     """
 
     SIGNALS = ("push_survival", "episode_survival")
@@ -133,11 +137,17 @@ class SurvivalScale(Curriculum):
         if self.signal not in self.SIGNALS:
             raise ValueError(f"curriculum {self.name}: signal={self.signal!r}; choose one of {list(self.SIGNALS)}")
         self.scale = lo
+        self.settle = int(cfg.get("settle_iterations") or 0)
+        if self.settle < 0:
+            raise ValueError(f"curriculum {self.name}: settle_iterations={self.settle} must be >= 0")
+        self._since_start = 0  # iterations of this process (a start or a resume); not saved
 
     def on_iteration_end(self, mean_reward: float, stats: dict | None = None) -> None:
         c = self.cfg
         survival = (stats or {}).get(self.signal)
-        if survival is not None:
+        settled = self._since_start >= self.settle
+        self._since_start += 1
+        if survival is not None and settled:
             if survival >= float(c.promote_at):
                 self.scale += float(c.step)
             elif c.get("demote_below") is not None and survival < float(c.demote_below):

@@ -109,7 +109,7 @@ def test_paper_curriculum_chosen_by_task_and_stage():
 
 
 def test_impulse_scale_grows_with_survival_shrinks_without_and_stays_in_range():
-    c = curriculum("impulse_scale")
+    c = build_curriculum(OmegaConf.merge(curriculum("impulse_scale").cfg, {"settle_iterations": 0}))
     cfg = c.cfg
     assert c.signal == "push_survival" and c.values() == {"impulse_scale": pytest.approx(cfg.start)}
     st = lambda v: {"push_survival": v, "episode_survival": 1.0 - (v or 0.0)}  # noqa: E731
@@ -135,6 +135,27 @@ def test_impulse_scale_grows_with_survival_shrinks_without_and_stays_in_range():
         build_curriculum(OmegaConf.merge(cfg, {"start": 2.0}))
     with pytest.raises(ValueError, match="signal='pushes'"):
         build_curriculum(OmegaConf.merge(cfg, {"signal": "pushes"}))
+
+
+@pytest.mark.parametrize("name, settle", [("impulse_scale", 12), ("drop_scale", 8)])
+def test_survival_curricula_settle_after_every_start_and_resume(name, settle):
+    c = curriculum(name)
+    assert c.settle == settle  # the shipped defaults (conf/curriculum/*.yaml)
+    sig = {c.signal: 1.0}
+    for _ in range(settle):
+        c.on_iteration_end(0.0, sig)  # the signal lags the episodes here: not acted on
+    assert c.scale == pytest.approx(c.cfg.start) and c.iteration == settle
+    c.on_iteration_end(0.0, sig)
+    assert c.scale == pytest.approx(c.cfg.start + c.cfg.step)
+    resumed = curriculum(name)  # a resume builds a new curriculum and loads the saved state
+    resumed.load_state_dict(c.state_dict())
+    resumed.on_iteration_end(0.0, sig)
+    assert resumed.scale == pytest.approx(c.scale) and resumed.iteration == c.iteration + 1  # it settles again
+    old = build_curriculum(OmegaConf.merge(c.cfg, {"settle_iterations": None}))  # a run recorded before the key
+    old.on_iteration_end(0.0, sig)
+    assert old.scale == pytest.approx(c.cfg.start + c.cfg.step)
+    with pytest.raises(ValueError, match="settle_iterations=-1"):
+        build_curriculum(OmegaConf.merge(c.cfg, {"settle_iterations": -1}))
 
 
 def test_iteration_stats_count_pushes_and_falls():
@@ -186,7 +207,7 @@ def test_impulse_scale_curriculum_scales_the_sampled_pushes_only():
 
 
 def test_drop_scale_grows_with_landings_and_refuses_bad_settings():
-    c = curriculum("drop_scale")
+    c = build_curriculum(OmegaConf.merge(curriculum("drop_scale").cfg, {"settle_iterations": 0}))
     cfg = c.cfg
     assert c.signal == "episode_survival" and c.values() == {"drop_scale": pytest.approx(cfg.start)}
     c.on_iteration_end(0.0, {"episode_survival": cfg.promote_at, "push_survival": None})

@@ -27,3 +27,9 @@ demote_below: 0.25    # null: never shrink
 # longer sees. A CPU trial (m = 0.3, 150 iterations x 256 worlds from that policy) landed 11 of 12
 # eased drops but only 9 of the paper's 12 (docs/training.md, Session 9).
 per_drop_min: null
+# Iterations at the start of every run and resume whose survival is not acted on (ours, session 13;
+# see impulse_scale.yaml). After a resume the episodes that end first are not a fair sample: in session
+# 13's aerial none run episode survival read 0.20 / 0.21 / 0.27 in the first iterations after one resume
+# (0.52 / 0.45 / 0.40 after the other) against ~0.35 a few iterations later, and the scale was demoted
+# 0.85 -> 0.81 at the first. 0: act on every iteration, as before.
+settle_iterations: 8

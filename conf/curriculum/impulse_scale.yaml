@@ -19,3 +19,11 @@ step: 0.02
 signal: push_survival
 promote_at: 0.8       # push_survival; for episode_survival session 3 used 0.5 (2–4 pushes per episode)
 demote_below: 0.5     # push_survival; episode_survival: 0.25. null: never shrink
+# Iterations at the start of every run and resume whose survival is not acted on (ours, session 13).
+# push_survival counts an iteration's falls against its pushes, and a fall comes up to a few seconds
+# after its push: after a (re)start the first ~5 iterations with pushes read 1.0 and the next ~5
+# 0.7-0.9, so the scale was promoted ~0.16 at every resume and demoted over the next ~100 iterations
+# (docs/figures/training-session13-balance-aerial.png; spreading the episode clocks does not remove
+# it, a CPU pilot showed). 12: the 4 iterations before the first push and the ~8 of that transient.
+# 0: act on every iteration, as before session 13 (runs recorded without the key resume so).
+settle_iterations: 12
