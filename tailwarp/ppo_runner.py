@@ -137,14 +137,10 @@ class TailwarpRunner(OnPolicyRunner):
             why = f"time_budget_s={self.time_budget_s:g} spent"
         elif self.deadline_unix is not None and time.time() >= self.deadline_unix:
             why = f"time_deadline_unix={self.deadline_unix:.0f} passed"
-        spent = bool(why)
         if self.is_distributed:
-            flag = torch.tensor([float(spent)], device=self.device)
+            flag = torch.tensor([float(bool(why))], device=self.device)
             torch.distributed.broadcast(flag, src=0)
-            if bool(flag.item()) and not why:
-                why = "rank 0's time budget spent"
-            elif not flag.item():
-                why = ""
+            return (why or "rank 0's time budget spent") if flag.item() else ""
         return why
 
     def learn_to(self, total: int, progress: TrainingProgress | None = None) -> None:
