@@ -137,7 +137,7 @@ def test_impulse_scale_grows_with_survival_shrinks_without_and_stays_in_range():
         build_curriculum(OmegaConf.merge(cfg, {"signal": "pushes"}))
 
 
-@pytest.mark.parametrize("name, settle", [("impulse_scale", 12), ("drop_scale", 8)])
+@pytest.mark.parametrize("name, settle", [("impulse_scale", 20), ("drop_scale", 8)])
 def test_survival_curricula_settle_after_every_start_and_resume(name, settle):
     c = curriculum(name)
     assert c.settle == settle  # the shipped defaults (conf/curriculum/*.yaml)

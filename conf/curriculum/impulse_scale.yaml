@@ -24,6 +24,9 @@ demote_below: 0.5     # push_survival; episode_survival: 0.25. null: never shrin
 # after its push: after a (re)start the first ~5 iterations with pushes read 1.0 and the next ~5
 # 0.7-0.9, so the scale was promoted ~0.16 at every resume and demoted over the next ~100 iterations
 # (docs/figures/training-session13-balance-aerial.png; spreading the episode clocks does not remove
-# it, a CPU pilot showed). 12: the 4 iterations before the first push and the ~8 of that transient.
+# it, a CPU pilot showed). 20 (session 14; 12 in session 13): on the GPU with 8192 worlds the transient
+# lasts 13–14 iterations: after the resumes at 81 and 181 the locked-arm run read 1.0 for 5 iterations,
+# then 0.85 / 0.84 / 0.79 / 0.77 and 0.84 / 0.80 / 0.75 / 0.71 at the 12th–13th, and with 12 it was promoted
+# 0.90 -> 0.94 and 0.94 -> 0.96 on them. 20 leaves a margin of ~6 iterations.
 # 0: act on every iteration, as before session 13 (runs recorded without the key resume so).
-settle_iterations: 12
+settle_iterations: 20
