@@ -39,3 +39,29 @@ def test_evaluations_without_repeats_are_refused(tmp_path):
         (tmp_path / robot / "metrics.json").write_text(json.dumps({"task": "turn", "speeds": {}}))
     with pytest.raises(ValueError, match="repeats"):
         cp.compare(tmp_path)
+
+
+def test_groups_of_checkpoints_carry_the_spread_between_checkpoints(tmp_path):
+    """Two checkpoints per robot whose medians differ by 0.3 m: the mean of medians differs by 0.2 m, but
+    the interval covers the checkpoint-to-checkpoint spread, far wider than the episodes' noise alone."""
+    rng = np.random.default_rng(2)
+    for name, centre in (("none_a", 1.2), ("none_b", 1.5), ("widowx_a", 1.0), ("widowx_b", 1.3), ("other", 5.0)):
+        _metrics(tmp_path, name, list(centre + 0.02 * rng.standard_normal(32)), [3.0] * 32, [False] * 32)
+    (row,) = cp.compare_groups(tmp_path, "none_*", "widowx_*")
+    assert row["names"] == {"a": ["none_a", "none_b"], "b": ["widowx_a", "widowx_b"]}
+    assert row["n"] == (64, 64) and row["falls"] == (0, 0)
+    d, lo, hi = row["diff"]
+    assert d == pytest.approx(0.2, abs=0.02) and row["mean_median"][0] == pytest.approx(1.35, abs=0.02)
+    assert lo < 0.1 and hi > 0.3  # checkpoints resampled: ±0.15 m of spread, not ±0.01 of episodes
+    text = cp.group_table([row], "none_*", "widowx_*")
+    assert "| 3 | 2 / 2 | 64 / 64 | 0 / 0 | 1.35 / 1.15 | 1.20–1.50 / 1.00–1.30 |" in text
+    assert "`none_b` median push-out 1.50 m" in text
+
+
+def test_a_pattern_that_matches_nothing_or_both_groups_is_refused(tmp_path):
+    for name in ("none_a", "widowx_a"):
+        _metrics(tmp_path, name, [1.0, 1.1], [3.0, 3.0], [False, False])
+    with pytest.raises(ValueError, match=r"no checkpoint folder matches 'viperx_\*'; there are \['none_a', 'widowx_a'\]"):
+        cp.compare_groups(tmp_path, "none_*", "viperx_*")
+    with pytest.raises(ValueError, match="both match"):
+        cp.compare_groups(tmp_path, "*_a", "none_*")
