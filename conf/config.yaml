@@ -20,7 +20,8 @@ device: auto           # auto (cuda when a GPU is visible, else cpu) | cpu | cud
 num_envs: 4096         # parallel simulated worlds
 max_iterations: null   # PPO iterations a training run ends at (its total, also on resume); null = task.max_iterations
 time_budget_s: null    # wall-clock seconds of training after which a run stops cleanly at the end of an iteration, saves,
-                       # and is marked "paused" (resume=PATH continues it); null = no limit. For job time limits (Slurm, GPU leases)
+                       # and is marked "paused" (resume=PATH continues it); null = no limit. For job time limits (Slurm, GPU leases).
+                       # A SIGTERM or SIGINT pauses the same way (a second one aborts): tailwarp/stop_signals.py
 time_deadline_unix: null  # train: a Unix time (s, `date +%s`) at which a run stops as at time_budget_s (the earlier of the
                        # two wins); null = none. For a job whose runs start late by varying compile times: scripts/gpu/train_round.sh
                        # sets it to the round's backstop less a margin, so that a run that started late still pauses cleanly

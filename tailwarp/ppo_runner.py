@@ -25,7 +25,8 @@ from tailwarp.runs import check_layout, load_policy_checkpoint, resolve_checkpoi
 
 
 class TimeBudgetReached(Exception):
-    """Raised by the runner at an iteration boundary once ``time_budget_s`` is spent (after saving)."""
+    """Raised by the runner at an iteration boundary once ``time_budget_s`` is spent, the deadline passed
+    or a stop signal came (after saving)."""
 
 
 # --------------------------------------------------------------------------------------------------
@@ -120,27 +121,30 @@ class TailwarpRunner(OnPolicyRunner):
         self._last_saved: int | None = None
         self.time_budget_s: float | None = None  # set by train() from cfg.time_budget_s
         self.deadline_unix: float | None = None  # set by train() from cfg.time_deadline_unix
+        self.stop_requested: str = ""  # set by a SIGTERM / SIGINT (tailwarp.stop_signals): pause after this iteration
         self._budget_t0 = time.monotonic()
 
     # -- iteration bookkeeping --------------------------------------------------------------------
     def _on_iteration(self, it: int) -> None:
         self.iterations_done = it
-        if (self.time_budget_s is not None or self.deadline_unix is not None) and (why := self._budget_spent()):
+        if (self.is_distributed or self.stop_requested or self.time_budget_s is not None
+                or self.deadline_unix is not None) and (why := self._budget_spent()):
             self.save_checkpoint(it)
             raise TimeBudgetReached(f"{why} after iteration {it}")
 
     def _budget_spent(self) -> str:
-        """Why the run must stop now ("" while it may go on): ``time_budget_s`` seconds of training spent,
-        or the wall clock past ``time_deadline_unix``. Under torch.distributed rank 0 decides for all ranks."""
-        why = ""
-        if self.time_budget_s is not None and time.monotonic() - self._budget_t0 >= self.time_budget_s:
+        """Why the run must stop now ("" while it may go on): a stop signal received, ``time_budget_s``
+        seconds of training spent, or the wall clock past ``time_deadline_unix``. Under torch.distributed
+        the ranks agree every iteration (any rank's reason stops them all, at the same iteration)."""
+        why = self.stop_requested
+        if not why and self.time_budget_s is not None and time.monotonic() - self._budget_t0 >= self.time_budget_s:
             why = f"time_budget_s={self.time_budget_s:g} spent"
-        elif self.deadline_unix is not None and time.time() >= self.deadline_unix:
+        elif not why and self.deadline_unix is not None and time.time() >= self.deadline_unix:
             why = f"time_deadline_unix={self.deadline_unix:.0f} passed"
         if self.is_distributed:
             flag = torch.tensor([float(bool(why))], device=self.device)
-            torch.distributed.broadcast(flag, src=0)
-            return (why or "rank 0's time budget spent") if flag.item() else ""
+            torch.distributed.all_reduce(flag, op=torch.distributed.ReduceOp.MAX)
+            return (why or "another rank's stop (signal or time budget)") if flag.item() else ""
         return why
 
     def learn_to(self, total: int, progress: TrainingProgress | None = None) -> None:

@@ -52,6 +52,7 @@ from tailwarp.manifest import (
 )
 from tailwarp.ppo_runner import TailwarpRunner, TimeBudgetReached, cap_action_std, make_policy_runner  # noqa: F401
 from tailwarp.progress import TrainingProgress
+from tailwarp.stop_signals import pause_on_signals
 from tailwarp.runs import (  # noqa: F401  (the helpers other modes use, re-exported from here)
     TrainError,
     check_layout,
@@ -402,7 +403,8 @@ def train(cfg: DictConfig, env_factory: Callable[[DictConfig], Any] | None = Non
         runner.deadline_unix = None if cfg.get("time_deadline_unix") is None else float(cfg.time_deadline_unix)
         runner._budget_t0 = t0
         try:
-            runner.learn_to(total, progress)
+            with pause_on_signals(runner, label):
+                runner.learn_to(total, progress)
         except TimeBudgetReached as e:
             progress.close()
             if main:

@@ -63,7 +63,7 @@ def test_train_round_unpacks_resumes_and_packs(tmp_path):
     assert "aerial/viperx/stage1 iterations=10 resume=false" in res.stdout
     calls = (tmp_path / "calls.txt").read_text().splitlines()
     aerial = next(c for c in calls if "task=aerial" in c)
-    assert aerial.startswith("-s INT 90 python -m tailwarp")  # BUDGET + STARTUP backstop
+    assert aerial.startswith("-s INT -k 30 90 python -m tailwarp")  # BUDGET + STARTUP backstop, a kill 30 s later
     deadline = int(next(a for a in aerial.split() if a.startswith("time_deadline_unix=")).split("=")[1])
     assert 0 < deadline - time.time() <= 60 + 30 - 40  # BUDGET + STARTUP - MARGIN from the round's start
     assert "time_budget_s=60" in aerial and "agent.a=1 agent.c=[1e-6,0.5] agent.b=2 c.g={term:x,min:0.8}" in aerial and "num_envs=64" in aerial

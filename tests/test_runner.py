@@ -429,6 +429,45 @@ def test_time_deadline_pauses_like_the_budget_and_a_later_one_lets_it_run(tmp_pa
     assert (_manifest(run)["status"], _manifest(run)["iterations_done"]) == ("finished", 3)
 
 
+def _signalling_env(signals_at: dict[int, list]):
+    """A dummy env that sends itself the given signals at the given env steps (8 steps per iteration)."""
+    import os
+
+    class Env(dummy_env.DummyEnv):
+        def step(self, actions):
+            for sig in signals_at.get(self.step_count, []):
+                os.kill(os.getpid(), sig)
+            return super().step(actions)
+
+    return lambda cfg, **kw: Env(cfg, **kw)
+
+
+def test_a_stop_signal_pauses_at_the_end_of_the_iteration_and_resume_finishes(tmp_path, capsys):
+    import signal
+
+    before = signal.getsignal(signal.SIGTERM)
+    run = _train(tmp_path, "max_iterations=5", env_factory=_signalling_env({11: [signal.SIGTERM]}))  # in iteration 2
+    m = _manifest(run)
+    assert (m["status"], m["finished"], m["iterations_done"], m["checkpoint"]) == ("paused", False, 2, "model_2.pt")
+    assert load_checkpoint(run / "model_2.pt")["iter"] == 2
+    out = capsys.readouterr().out
+    assert "SIGTERM: pausing at the end of this iteration" in out and "SIGTERM received after iteration 2: paused" in out
+    assert signal.getsignal(signal.SIGTERM) is before  # the handlers are the caller's again
+    assert _train(tmp_path, f"resume={run}") == run
+    assert (_manifest(run)["status"], _manifest(run)["iterations_done"]) == ("finished", 5)
+
+
+def test_a_second_stop_signal_aborts_at_once_and_marks_the_run_interrupted(tmp_path):
+    import signal
+
+    with pytest.raises(KeyboardInterrupt, match="second stop signal"):
+        _train(tmp_path, "max_iterations=5", env_factory=_signalling_env({11: [signal.SIGINT], 12: [signal.SIGINT]}))
+    (run,) = (tmp_path / "turn" / "widowx" / "stage1").iterdir()
+    m = _manifest(run)
+    assert m["status"] == "interrupted" and "second stop signal (SIGINT)" in m["error"]
+    assert signal.getsignal(signal.SIGINT) is signal.default_int_handler
+
+
 def test_logger_without_per_step_sync_keeps_rsl_rls_episode_buffers():
     """TailwarpLogger defers rsl_rl's per-step nonzero()/cpu() to once per iteration: the same returns
     and lengths reach rewbuffer/lenbuffer, in the same order, and the running sums match."""

@@ -10,7 +10,8 @@
 # Every run stops at its max_iterations or after BUDGET seconds of training (time_budget_s: a clean stop
 # at an iteration boundary, checkpoint saved, run marked "paused"), and is resumed in place by the next
 # round; `timeout` (BUDGET + STARTUP s, default 90; allow ~200 on a fresh machine where the runs compile
-# the kernels together) is only a backstop. Logs go to $OUT/logs.tgz, runs to
+# the kernels together) is only a backstop: its SIGINT pauses a run at the end of its iteration like the
+# budget (tailwarp/stop_signals.py), and a run still going 30 s later is killed. Logs go to $OUT/logs.tgz, runs to
 # $OUT/run-*.tgz. Measured on an H200 (README Results): runs side by side share the GPU's throughput
 # (7 runs x 31 k = one run's 216 k env steps/s at 4096 worlds), so prefer one run with more worlds.
 set -u
@@ -85,7 +86,7 @@ for a in re.split(r",(?![^\[\]{}]*[\]}])", sys.argv[1]):
     if sys.argv[2] == "true" and a.startswith("init_from="):
         print(f"[round] resuming: {a} dropped", file=sys.stderr); continue
     if a and not a.startswith("run_root="): print(a)' "$extra" "$resume")
-  timeout -s INT "$((BUDGET + STARTUP))" python -m tailwarp task="$task" robot="$robot" stage="$stage" device=cuda \
+  timeout -s INT -k 30 "$((BUDGET + STARTUP))" python -m tailwarp task="$task" robot="$robot" stage="$stage" device=cuda \
     num_envs="$NUM_ENVS" max_iterations="$iters" run_root="$root" resume=$resume \
     time_budget_s="$BUDGET" time_deadline_unix="$DEADLINE" agent.save_interval=25 "${extra_args[@]}" > "$log" 2>&1 &
   pids+=($!)
