@@ -512,3 +512,46 @@ def test_cap_action_std_clamps_only_the_named_actions(std_type):
     assert torch.allclose(dist.std, torch.tensor([0.8, 0.8, 0.25, 0.25]).expand(3, 4))  # legs at the preset's 0.8
     with pytest.raises(ValueError, match="4 action stds, 3 action names"):
         cap_action_std(runner, names[:3], "arm_", 0.25)
+
+
+def _budget_rank(rank: int, port: int, stops: list[str], out) -> None:
+    import time
+    from types import SimpleNamespace
+
+    import torch.distributed as tdist
+
+    from tailwarp.ppo_runner import TailwarpRunner
+
+    tdist.init_process_group("gloo", init_method=f"tcp://127.0.0.1:{port}", rank=rank, world_size=2)
+    try:
+        me = SimpleNamespace(is_distributed=True, device="cpu", stop_requested=stops[rank], time_budget_s=None,
+                             deadline_unix=None, _budget_t0=time.monotonic())
+        out.put((rank, TailwarpRunner._budget_spent(me)))
+    finally:
+        tdist.destroy_process_group()
+
+
+@pytest.mark.parametrize("stops", [["", "SIGTERM received"], ["", ""]])
+def test_distributed_ranks_agree_on_a_stop_that_only_one_rank_saw(stops):
+    """torch.distributed on gloo, two processes: a signal seen by rank 1 alone stops rank 0 at the same
+    iteration too (else rank 0 would wait in the next collective forever); without one neither stops."""
+    import socket
+
+    import torch.multiprocessing as mp
+
+    with socket.socket() as s:
+        s.bind(("127.0.0.1", 0))
+        port = s.getsockname()[1]
+    ctx = mp.get_context("spawn")
+    out = ctx.Queue()
+    procs = [ctx.Process(target=_budget_rank, args=(r, port, stops, out)) for r in range(2)]
+    for p in procs:
+        p.start()
+    answers = dict(out.get(timeout=120) for _ in procs)
+    for p in procs:
+        p.join(timeout=60)
+        assert p.exitcode == 0
+    if stops[1]:
+        assert answers == {0: "another rank's stop (signal or time budget)", 1: "SIGTERM received"}
+    else:
+        assert answers == {0: "", 1: ""}
