@@ -155,11 +155,14 @@ def main(argv=None) -> None:
     ap.add_argument("--b", default="widowx")
     ap.add_argument("--out", type=Path, default=None)
     args = ap.parse_args(argv)
-    if len(checkpoints(args.folder, args.a)) > 1 or len(checkpoints(args.folder, args.b)) > 1:
-        text = group_table(compare_groups(args.folder, args.a, args.b), args.a, args.b)
-    else:
-        text = table(compare(args.folder, checkpoints(args.folder, args.a)[0], checkpoints(args.folder, args.b)[0]),
-                     args.a, args.b)
+    try:
+        if len(checkpoints(args.folder, args.a)) > 1 or len(checkpoints(args.folder, args.b)) > 1:
+            text = group_table(compare_groups(args.folder, args.a, args.b), args.a, args.b)
+        else:
+            text = table(compare(args.folder, checkpoints(args.folder, args.a)[0], checkpoints(args.folder, args.b)[0]),
+                         args.a, args.b)
+    except (ValueError, OSError) as e:
+        raise SystemExit(f"compare_pushout: {e}") from None
     print(text, end="")
     if args.out is not None:
         args.out.write_text(text)
