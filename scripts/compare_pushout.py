@@ -23,6 +23,7 @@ from __future__ import annotations
 import argparse
 import fnmatch
 import json
+import re
 import statistics
 from pathlib import Path
 
@@ -67,8 +68,10 @@ def compare(folder: Path, a: str = "none", b: str = "widowx") -> list[dict]:
 
 
 def checkpoints(folder: Path, pattern: str) -> list[str]:
-    """The subfolders of `folder` whose name matches `pattern` (a name or a glob) and hold metrics.json."""
-    names = sorted(d.name for d in folder.iterdir() if (d / "metrics.json").is_file() and fnmatch.fnmatch(d.name, pattern))
+    """The subfolders of `folder` whose name matches `pattern` (a name or a glob) and hold metrics.json,
+    in natural order (numbers compared as numbers: run folders by time, checkpoints by iteration)."""
+    names = sorted((d.name for d in folder.iterdir() if (d / "metrics.json").is_file() and fnmatch.fnmatch(d.name, pattern)),
+                   key=lambda n: [int(t) if t.isdigit() else t for t in re.split(r"(\d+)", n)])  # model_50 before model_133
     if not names:
         have = sorted(d.name for d in folder.iterdir() if (d / "metrics.json").is_file())
         raise ValueError(f"{folder}: no checkpoint folder matches {pattern!r}; there are {have}")

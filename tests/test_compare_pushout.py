@@ -65,3 +65,19 @@ def test_a_pattern_that_matches_nothing_or_both_groups_is_refused(tmp_path):
         cp.compare_groups(tmp_path, "none_*", "viperx_*")
     with pytest.raises(ValueError, match="both match"):
         cp.compare_groups(tmp_path, "*_a", "none_*")
+
+
+def test_the_checkpoint_figure_groups_by_pattern_and_leaves_out_falls(tmp_path):
+    pc = load_script("plot_pushout_checkpoints")
+    _metrics(tmp_path, "none_a", [1.0, 1.2, 9.0], [3.0] * 3, [False, False, True])
+    _metrics(tmp_path, "widowx_b", [1.5, 1.7], [3.0] * 2, [False, False])
+    _metrics(tmp_path, "widowx_a", [1.1, 1.3], [3.0] * 2, [False, False])
+    data = pc.group_pushouts(tmp_path, ["none_*", "widowx_*"])
+    assert data == {3.0: {"none_*": [("none_a", [1.0, 1.2])], "widowx_*": [("widowx_a", [1.1, 1.3]), ("widowx_b", [1.5, 1.7])]}}
+    out = tmp_path / "f.png"
+    pc.main([str(tmp_path), "--groups", "none_*", "widowx_*", "--labels", "none", "WidowX", "--out", str(out)])
+    assert out.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+    with pytest.raises(SystemExit, match="2 groups but 1 labels"):
+        pc.main([str(tmp_path), "--groups", "none_*", "widowx_*", "--labels", "none"])
+    with pytest.raises(SystemExit, match="no checkpoint folder matches 'viperx_\\*'"):
+        pc.main([str(tmp_path), "--groups", "viperx_*"])
