@@ -164,3 +164,35 @@ def test_train_round_bundles_more_than_seven_packs_and_unpacks_the_bundles(tmp_p
     assert res.stdout.count("[round] unpacked") == 8
     assert "balance/widowx/stage2 iterations=10 resume=true" in res.stdout
     assert all((fresh / "runs" / t / r / f"stage{k}").is_dir() for t, r, k in combos)
+
+
+def test_pack_runs_brings_the_other_checkpoints_as_policies_within_the_size_limit(tmp_path):
+    import torch
+
+    from tailwarp.checkpoints import load_checkpoint, save_checkpoint
+
+    run = _fake_run(tmp_path / "runs", "balance", "widowx", 1)
+    (run / "model_5.pt").unlink()
+    for it in (0, 2, 4, 5):
+        save_checkpoint(run / f"model_{it}.pt", {"actor_state_dict": {"w": torch.ones(64, 64) * it},
+                                                 "critic_state_dict": {"w": torch.zeros(64, 64)},
+                                                 "optimizer_state_dict": {"m": torch.zeros(256, 256)}, "iter": it, "infos": {}})
+    (run / "model_3.pt").write_bytes(b"not a checkpoint")  # skipped with a message, the pack still made
+    res = subprocess.run([sys.executable, str(REPO / "scripts/gpu/pack_runs.py"), str(tmp_path / "runs"), str(tmp_path / "out"),
+                          "--policies"], check=True, capture_output=True, text=True)
+    assert "model_3.pt: not packed as a policy" in res.stdout and "2 more checkpoints as policies" in res.stdout
+    with tarfile.open(tmp_path / "out" / "run-balance-widowx-stage1.tgz") as tar:
+        names = {n.split("seed0/", 1)[1] for n in tar.getnames()}
+        tar.extractall(tmp_path / "back", filter="data")
+    assert names == {"manifest.json", "config.yaml", "model_5.pt", "events.out.tfevents.1.host",
+                     "policies/config.yaml", "policies/model_4.pt", "policies/model_2.pt"}  # not the untrained model_0
+    back = tmp_path / "back" / run.relative_to(tmp_path / "runs")
+    small = load_checkpoint(back / "policies" / "model_4.pt")
+    assert set(small) == {"actor_state_dict", "critic_state_dict", "iter", "infos"} and small["iter"] == 4
+    assert torch.equal(small["actor_state_dict"]["w"], torch.full((64, 64), 4.0))
+    assert "optimizer_state_dict" in load_checkpoint(back / "model_5.pt")  # the latest stays resumable
+    # a limit that leaves room for one policy: the newest comes
+    res = subprocess.run([sys.executable, str(REPO / "scripts/gpu/pack_runs.py"), str(tmp_path / "runs"), str(tmp_path / "out2"),
+                          "--policies"], check=True, capture_output=True, text=True, env={**os.environ, "MAX_MB": "0.33"})
+    with tarfile.open(tmp_path / "out2" / "run-balance-widowx-stage1.tgz") as tar:
+        assert {n.rsplit("/", 1)[1] for n in tar.getnames() if "/policies/model_" in n} == {"model_4.pt"}

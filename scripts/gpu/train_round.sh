@@ -94,9 +94,13 @@ done
 for p in "${pids[@]}"; do wait "$p"; echo "[round] pid $p exit $?"; done
 for f in "$OUT"/logs/*.log; do echo "== $f"; tail -n 4 "$f"; done
 # every run folder under RUN_ROOT (the unpacked ones too), then those of the jobs' own run roots, tagged
-python scripts/gpu/pack_runs.py "$RUN_ROOT" "$OUT"
+# With at most 7 run folders each pack also brings the run's other checkpoints as policies (~1.6 MB each,
+# up to 15 MB a pack: pack_runs.py --policies); with more, packs are bundled three to a tar and must stay small.
+nruns=$(find "$RUN_ROOT" "${roots[@]}" -path '*/stage*/*/manifest.json' 2>/dev/null | sort -u | wc -l)
+policies=(); [ "$nruns" -le 7 ] && policies=(--policies)
+python scripts/gpu/pack_runs.py "$RUN_ROOT" "$OUT" "${policies[@]}"
 for root in "${roots[@]}"; do
-  [ "$root" = "$RUN_ROOT" ] || python scripts/gpu/pack_runs.py "$root" "$OUT" --tag "$(basename "$root")"
+  [ "$root" = "$RUN_ROOT" ] || python scripts/gpu/pack_runs.py "$root" "$OUT" --tag "$(basename "$root")" "${policies[@]}"
 done
 tar czf "$OUT/logs.tgz" -C "$OUT" logs && rm -rf "$OUT/logs"
 # $OUT brings back at most 8 files of 16 MiB each (a pack is ~5 MB): with more than 7 packs, bundle them
