@@ -2,7 +2,8 @@ mode: train
 device: cuda
 num_envs: 8192
 max_iterations: 3000
-time_budget_s: 480.0
+time_budget_s: 510.0
+time_deadline_unix: 1797223759.0
 env_compile: true
 arm_std_max: null
 spread_episode_starts: true
@@ -196,6 +197,7 @@ curriculum:
   promote_at: 0.5
   demote_below: 0.25
   per_drop_min: null
+  settle_iterations: 8
 agent:
   num_steps_per_env: 24
   save_interval: 25

@@ -2,7 +2,8 @@ mode: train
 device: cuda
 num_envs: 8192
 max_iterations: 3000
-time_budget_s: 480.0
+time_budget_s: 510.0
+time_deadline_unix: 1797223759.0
 env_compile: true
 arm_std_max: null
 spread_episode_starts: false
@@ -218,6 +219,7 @@ curriculum:
   signal: push_survival
   promote_at: 0.7
   demote_below: 0.5
+  settle_iterations: 12
 agent:
   num_steps_per_env: 24
   save_interval: 25

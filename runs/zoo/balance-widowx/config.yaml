@@ -2,12 +2,15 @@ mode: train
 device: cuda
 num_envs: 8192
 max_iterations: 3000
-time_budget_s: 395.0
+time_budget_s: 510.0
+time_deadline_unix: 1797223759.0
 env_compile: true
+arm_std_max: null
 spread_episode_starts: false
-seed: 0
+seed: 1
 run_root: /work/main/runs
 init_from: null
+init_curriculum: checkpoint
 resume: true
 checkpoint: null
 out: null
@@ -216,6 +219,7 @@ curriculum:
   signal: push_survival
   promote_at: 0.7
   demote_below: 0.5
+  settle_iterations: 12
 agent:
   num_steps_per_env: 24
   save_interval: 25

@@ -2,7 +2,8 @@ mode: train
 device: cuda
 num_envs: 8192
 max_iterations: 3000
-time_budget_s: 480.0
+time_budget_s: 510.0
+time_deadline_unix: 1797223759.0
 env_compile: true
 arm_std_max: null
 spread_episode_starts: true
