@@ -52,7 +52,7 @@ from tailwarp.manifest import (
 )
 from tailwarp.ppo_runner import TailwarpRunner, TimeBudgetReached, cap_action_std, make_policy_runner  # noqa: F401
 from tailwarp.progress import TrainingProgress
-from tailwarp.stop_signals import pause_on_signals
+from tailwarp.stop_signals import pause_on_signals, refuse_after_stop
 from tailwarp.runs import (  # noqa: F401  (the helpers other modes use, re-exported from here)
     TrainError,
     check_layout,
@@ -291,6 +291,7 @@ def train(cfg: DictConfig, env_factory: Callable[[DictConfig], Any] | None = Non
     """
     dist = DistInfo.from_env()
     task, robot, stage = task_name(cfg), robot_label(cfg), stage_index(cfg)
+    refuse_after_stop(f"[{task}/{robot}/stage{stage} seed{cfg.seed}]")  # a sweep stops at its first stop signal
     run_root = resolve_path(cfg.run_root)
 
     # Where the weights come from; every error here comes before anything is simulated.

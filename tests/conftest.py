@@ -52,3 +52,12 @@ def run_cli(*args: str, cwd: Path = REPO, timeout: float = 900, env: dict | None
 @pytest.fixture
 def cli():
     return run_cli
+
+
+@pytest.fixture(autouse=True)
+def _forget_stop_signals():
+    """A test that signals its own process (tests/test_runner.py) must not stop the next test's training."""
+    yield
+    from tailwarp import stop_signals
+
+    stop_signals.reset()

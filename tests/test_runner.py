@@ -453,6 +453,13 @@ def test_a_stop_signal_pauses_at_the_end_of_the_iteration_and_resume_finishes(tm
     out = capsys.readouterr().out
     assert "SIGTERM: pausing at the end of this iteration" in out and "SIGTERM received after iteration 2: paused" in out
     assert signal.getsignal(signal.SIGTERM) is before  # the handlers are the caller's again
+    # a multirun sweep's next job in the same process does not start, and writes nothing
+    with pytest.raises(KeyboardInterrupt, match=r"SIGTERM received earlier in this process: \[turn/widowx/stage1 seed0\] not started"):
+        _train(tmp_path / "next", "max_iterations=5")
+    assert not (tmp_path / "next").exists()
+    from tailwarp import stop_signals
+
+    stop_signals.reset()  # a new process would start clean
     assert _train(tmp_path, f"resume={run}") == run
     assert (_manifest(run)["status"], _manifest(run)["iterations_done"]) == ("finished", 5)
 
