@@ -136,10 +136,12 @@ class TailwarpRunner(OnPolicyRunner):
         """Why the run must stop now ("" while it may go on): a stop signal received, ``time_budget_s``
         seconds of training spent, or the wall clock past ``time_deadline_unix``. Under torch.distributed
         the ranks agree every iteration (any rank's reason stops them all, at the same iteration)."""
-        why = self.stop_requested
-        if not why and self.time_budget_s is not None and time.monotonic() - self._budget_t0 >= self.time_budget_s:
+        why = ""
+        if self.stop_requested:
+            why = self.stop_requested
+        elif self.time_budget_s is not None and time.monotonic() - self._budget_t0 >= self.time_budget_s:
             why = f"time_budget_s={self.time_budget_s:g} spent"
-        elif not why and self.deadline_unix is not None and time.time() >= self.deadline_unix:
+        elif self.deadline_unix is not None and time.time() >= self.deadline_unix:
             why = f"time_deadline_unix={self.deadline_unix:.0f} passed"
         if self.is_distributed:
             flag = torch.tensor([float(bool(why))], device=self.device)

@@ -52,7 +52,6 @@ from tailwarp.manifest import (
 )
 from tailwarp.ppo_runner import TailwarpRunner, TimeBudgetReached, cap_action_std, make_policy_runner  # noqa: F401
 from tailwarp.progress import TrainingProgress
-from tailwarp.stop_signals import pause_on_signals, refuse_after_stop
 from tailwarp.runs import (  # noqa: F401  (the helpers other modes use, re-exported from here)
     TrainError,
     check_layout,
@@ -65,6 +64,7 @@ from tailwarp.runs import (  # noqa: F401  (the helpers other modes use, re-expo
     zoo_dir,
     zoo_policy,
 )
+from tailwarp.stop_signals import pause_on_signals, refuse_after_stop
 from tailwarp.sweep import SweepSummary  # noqa: F401  (re-exported)
 
 # Keys that may differ between a run and its resumption without changing what is trained.
