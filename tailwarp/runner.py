@@ -347,6 +347,8 @@ def train(cfg: DictConfig, env_factory: Callable[[DictConfig], Any] | None = Non
             manifest.update(iterations_done=done, checkpoint=path.name,
                             checkpoints=[p.name for _, p in ckpt_io.list_checkpoints(run_dir)],
                             curriculum_state=to_plain(env.curriculum_state()))
+            # a heartbeat: a run that still says "running" long after this was killed without a word
+            manifest.setdefault("timing", {})["checkpoint_unix"] = time.time()
             write_manifest(run_dir, manifest)
 
         runner = TailwarpRunner(
@@ -455,6 +457,15 @@ def _start_manifest(run_dir: Path, resolved: dict, task: str, robot: str, stage:
 
     if resuming:
         manifest = read_manifest(run_dir) or {}
+        previous = manifest.get("status")
+        if previous == "running":
+            # every way out of train() that Python sees marks the run; "running" means the process was
+            # killed (SIGKILL, out of memory, the machine lost) after its last checkpoint
+            last = (manifest.get("timing") or {}).get("checkpoint_unix")
+            when = f", written {time.time() - float(last):.0f} s ago" if last else ""
+            print(f"warning: {run_dir.name} still says status=running: the process that trained it ended without "
+                  f"marking it (killed?). Resuming from its last checkpoint ({manifest.get('checkpoint')}{when}); "
+                  f"iterations after it are lost.", file=sys.stderr, flush=True)
         old_cfg_path = run_dir / "config.yaml"
         changed = {}
         if old_cfg_path.is_file():
@@ -469,6 +480,7 @@ def _start_manifest(run_dir: Path, resolved: dict, task: str, robot: str, stage:
             atomic_write_text(old_cfg_path, OmegaConf.to_yaml(OmegaConf.create(resolved)))
         manifest.setdefault("resumes", []).append({
             "at_iteration": start, "from_checkpoint": str(start_ckpt["infos"].get("path")) if start_ckpt else None,
+            "previous_status": previous,
             "time": now_iso(), "changed": changed, "git": git_info(), "host": host_info(),
         })
         manifest.update(status="running", finished=False, max_iterations=total, error=None)

@@ -114,6 +114,23 @@ def test_resume_3_plus_2_equals_5(tmp_path):
     assert len(list(resumed.glob("events.out.tfevents.*"))) == 2
 
 
+def test_resuming_a_run_that_was_killed_says_so(tmp_path, capsys):
+    """A process killed without a word (SIGKILL, out of memory, a lost machine) leaves status=running;
+    the resume names it, says how old the last checkpoint is, and records the status it found."""
+    run = _train(tmp_path, "max_iterations=2")
+    m = _manifest(run)
+    assert m["timing"]["checkpoint_unix"] >= m["timing"]["created_unix"]  # the heartbeat of every checkpoint
+    m["status"], m["finished"] = "running", False  # what a killed process leaves behind
+    (run / "manifest.json").write_text(json.dumps(m))
+    capsys.readouterr()
+    _train(tmp_path, "resume=true", "max_iterations=3")
+    err = capsys.readouterr().err
+    assert re.search(r"still says status=running.*killed\?.*model_2\.pt, written \d+ s ago", err), err
+    _train(tmp_path, "resume=true", "max_iterations=4")
+    assert "status=running" not in capsys.readouterr().err
+    assert [r["previous_status"] for r in _manifest(run)["resumes"]] == ["running", "finished"]
+
+
 def test_resume_true_continues_the_newest_run_in_place(tmp_path):
     first = _train(tmp_path, "max_iterations=2")
     again = _train(tmp_path, "resume=true", "max_iterations=3")
