@@ -56,3 +56,14 @@ def test_turn_arm_free_frees_the_arm_in_the_turn_section_only():
     a, b = OmegaConf.to_container(free), OmegaConf.to_container(paper)
     a["task"]["rewards"].pop("general"), b["task"]["rewards"].pop("general")
     assert a == b
+
+
+def test_turn_yaw_clipped_changes_only_the_yaw_rate_form():
+    """experiment=turn_yaw_clipped is turn_arm_free with yaw_rate's form `clipped`, nothing else."""
+    base, clipped = compose("experiment=turn_arm_free"), compose("experiment=turn_yaw_clipped")
+    validate_config(clipped)
+    assert base.task.rewards.objective.yaw_rate.params.form == "saturating"
+    assert clipped.task.rewards.objective.yaw_rate.params.form == "clipped"
+    a, b = OmegaConf.to_container(base, resolve=True), OmegaConf.to_container(clipped, resolve=True)
+    b["task"]["rewards"]["objective"]["yaw_rate"]["params"]["form"] = "saturating"
+    assert a == b

@@ -38,6 +38,9 @@ rewards:
     heading: {fn: heading_tracking, k: {run: 4.5, turn: 4.5}, params: {scale: 2.5}}   # k_φ
     # k_w. The paper's 3 − 12·exp(−0.5 w_z) is −9 at rest: negative inside the product it cannot
     # work as written; `saturating` = 3·(1 − exp(−0.5 w)) keeps its ceiling and rate (see rewards.py).
+    # But paid every step of the turn section, `saturating` pays a 135° turn no more for yawing faster
+    # than ~3 rad/s (the policies' rate); `clipped` = max(0, paper form) pays more up to ~6 rad/s
+    # (session 15: scripts/diagnose_turn_reward.py --landscape, docs/results/turn-reward-session15/).
     yaw_rate: {fn: yaw_rate, k: {run: 0.0, turn: 3.0}, params: {form: saturating}}
     air_time: {fn: foot_air_time, k: {run: 0.5, turn: 0.5}, params: {max_phase_s: 0.25, floor_s: 0.2}}  # k_air
   constraint:                   # r_neg_task = r_cl + r_base + r_ori + r_arm

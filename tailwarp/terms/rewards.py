@@ -56,7 +56,12 @@ def yaw_rate(env, form: str = "saturating", gain: float = 0.5, top: float = 3.0,
     """
     direction = torch.sign(wrap_to_pi(env.commands.heading - env.state.base_yaw))
     wz = (env.state.rot @ env.state.base_ang_vel_b.unsqueeze(-1))[:, 2, 0]
-    w = wz * direction
+    return yaw_rate_form(wz * direction, form, gain, top, offset)
+
+
+def yaw_rate_form(w: torch.Tensor, form: str = "saturating", gain: float = 0.5, top: float = 3.0,
+                  offset: float = 12.0) -> torch.Tensor:
+    """:func:`yaw_rate`'s value at a signed yaw rate ``w`` (rad/s, + toward the commanded heading)."""
     if form == "paper":
         return top - offset * torch.exp(-gain * w)
     if form == "clipped":

@@ -1,0 +1,224 @@
+"""Does the turn's reward see the push-out? Reward of each evaluation turn against its push-out.
+
+    python scripts/diagnose_turn_reward.py CKPT_OR_FOLDER [...] [--speed 4.5] [--repeats 32] [--window 2.0]
+        [--labels a b ...] [--out table.json] [--set KEY=VALUE ...]
+    python scripts/diagnose_turn_reward.py --landscape
+
+Session 14 found the turn policies' push-out at 4.5 m/s moving by up to 0.3 m from checkpoint to
+checkpoint of one run while the training reward stayed flat (docs/results/turn-checkpoints-session14/).
+If the reward hardly changes with the push-out, PPO has little reason to turn tighter, and an arm that
+could make the turn tighter is not worth learning to swing. This measures it directly: each checkpoint
+(a ``model_<k>.pt`` file, or a run / zoo folder) runs the evaluation's 135° turn protocol
+(tailwarp.eval.protocols.run_turn, its config.yaml with the constraint rules off, mean actions) at one
+commanded speed, and for every episode that did not fall we sum, over ``--window`` s from the command,
+the reward the env pays (eq. 1: r_pos · exp(0.02 · r_neg)) and each objective term's k·f.
+
+Printed: per checkpoint, the median push-out, how long the turn section lasted (it ends once the heading
+is within task.sections.turn_ends_deg of the command) and the mean yaw rate toward the command in it,
+the mean reward over the window and its objective terms;
+the Spearman rank correlation of reward and push-out over the episodes of each checkpoint, and over the
+checkpoints (their medians); and the least-squares slope, reward per metre of push-out, over all
+episodes, with what 0.5 m less push-out (the paper's arm gain at 4.5 m/s) is worth as a fraction of the
+window's reward. ``--set KEY=VALUE`` rescores the same turns under another setting (the policy still
+acts as trained), ``--landscape`` prints what the yaw-rate and heading terms alone pay an idealised
+constant-rate turn, for each yaw-rate form (no simulator).
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import math
+from pathlib import Path
+
+import numpy as np
+import torch
+import yaml
+from omegaconf import OmegaConf
+
+from tailwarp.env import make_env
+from tailwarp.eval.policy import build_actor, policy_fn
+from tailwarp.eval.protocols import TurnSettings, folder_eval_config, run_turn
+from tailwarp.runs import load_policy_checkpoint
+from tailwarp.math3d import wrap_to_pi
+from tailwarp.terms.rewards import yaw_rate_form
+
+
+def config_folder(path: Path) -> Path:
+    """The folder whose config.yaml describes ``path`` (a checkpoint file's own folder, or the folder)."""
+    return path if path.is_dir() else path.parent
+
+
+def cfg_episode_s(path: Path) -> float:
+    return float(folder_eval_config(config_folder(path)).task.episode_length_s)
+
+
+def spearman(x, y) -> float:
+    x, y = np.asarray(x, float), np.asarray(y, float)
+    if x.size < 3 or np.ptp(x) == 0 or np.ptp(y) == 0:
+        return math.nan
+    rx, ry = np.argsort(np.argsort(x)), np.argsort(np.argsort(y))
+    return float(np.corrcoef(rx, ry)[0, 1])
+
+
+def step_reward(weighted: np.ndarray, objective: np.ndarray, factor: float, multiplicative: bool) -> np.ndarray:
+    """The reward the env pays (before any termination penalty) from its terms' k·f ``[..., terms]``:
+    eq. 1, r_pos · exp(factor · r_neg), or r_pos + factor · r_neg (tailwarp.managers.RewardManager)."""
+    r_pos = (weighted * objective).sum(-1)
+    r_neg = (weighted * ~objective).sum(-1)
+    return r_pos * np.exp(factor * r_neg) if multiplicative else r_pos + factor * r_neg
+
+
+def measure(path: Path, speed: float, repeats: int, window_s: float, overrides: tuple[str, ...] = ()) -> dict:
+    """Per-episode push-out and reward sums (total and per objective term) over ``window_s`` from the command.
+    ``overrides``: ``key=value`` settings applied to the checkpoint's config (the reward the same turns
+    would earn under another setting, e.g. ``task.rewards.objective.yaw_rate.params.form=clipped``)."""
+    cfg = folder_eval_config(config_folder(path))
+    for item in overrides:
+        key, sep, value = item.partition("=")
+        if not sep or OmegaConf.select(cfg, key) is None:
+            raise SystemExit(f"--set {item}: expected KEY=VALUE with KEY a setting of {config_folder(path)}/config.yaml")
+        OmegaConf.update(cfg, key, yaml.safe_load(value), merge=False)
+    env = make_env(cfg, num_envs=repeats)
+    try:
+        actor, _ = build_actor(load_policy_checkpoint(path), cfg, env.get_observations())
+        act = policy_fn(actor)
+        manager = env.rewards
+        objective = manager.objective.cpu().numpy()
+        names = manager.names
+        factor, multiplicative = manager.reward_factor, manager.combine == "multiplicative"
+        weighted, turning, rate = [], [], []
+        turn_col = env.sections.names.index("turn")
+
+        def policy(obs):
+            weighted.append(manager.last_values.detach().cpu().numpy().copy())  # [N, terms] of the step just taken
+            turning.append(env.sections.masks()[:, turn_col].cpu().numpy() > 0.5)  # in the turn section now
+            direction = torch.sign(wrap_to_pi(env.commands.heading - env.state.base_yaw))
+            wz = (env.state.rot @ env.state.base_ang_vel_b.unsqueeze(-1))[:, 2, 0]
+            rate.append((wz * direction).cpu().numpy())  # yaw rate toward the command (rad/s), as yaw_rate reads it
+            return act(obs)
+
+        traces, _ = run_turn(env, policy, TurnSettings(speeds_mps=(speed,), repeats=repeats))
+        w = np.stack(weighted[1:])  # step k's reward, k = 1..T-1 (entry 0 is the reset's leftover)
+        reward = step_reward(w, objective, factor, multiplicative)  # [T, N]
+        t = env.dt * np.arange(1, w.shape[0] + 1)
+        t_cmd = traces[0].t_cmd
+        inside = (t > t_cmd) & (t <= t_cmd + window_s)
+        ok = [i for i, tr in enumerate(traces) if tr.fell_at_s is None]
+        sec = np.stack(turning[1:]) & inside[:, None]  # [T, N]: the turn section's steps in the window
+        w_turn = np.stack(rate[1:])
+        return {
+            "checkpoint": str(path), "speed_mps": speed, "episodes": len(traces), "falls": len(traces) - len(ok),
+            "pushout_m": [traces[i].metrics()["pushout_max_m"] for i in ok],
+            "reward": [float(reward[inside, i].sum()) for i in ok],
+            "rollout_reward": [float(reward[:, i].sum()) for i in ok],  # the whole rollout: run-up, turn, after
+            "rollout_s": float(t[-1]),
+            "turn_section_s": [float(sec[:, i].sum() * env.dt) for i in ok],
+            "turn_yaw_rate": [float(w_turn[sec[:, i], i].mean()) if sec[:, i].any() else math.nan for i in ok],
+            "terms": {n: [float(w[inside, i, j].sum()) for i in ok] for j, n in enumerate(names) if objective[j]},
+        }
+    finally:
+        env.close()
+
+
+def landscape(rates, window_s: float = 2.0, angle_deg: float = 135.0, ends_deg: float = 10.0,
+              dt: float = 0.02, k_yaw: float = 3.0, k_heading: float = 4.5, heading_scale: float = 2.5) -> dict:
+    """The idealised turn: the body yaws at a constant ``w`` rad/s from ``angle_deg`` off the command to it
+    and holds it. Per rate, the yaw-rate term (k_w·f while in the turn section, which ends once within
+    ``ends_deg``, as conf/task/turn.yaml's turn_ends_deg) and the heading term (k_φ·exp(−2.5·|Δφ|)) summed
+    over ``window_s`` from the command, for each of tailwarp.terms.rewards.yaw_rate's forms. It leaves out
+    the velocity and air-time terms and the constraint factor: what the yaw terms alone pay for speed."""
+    forms = {name: (lambda w, name=name: float(yaw_rate_form(torch.tensor([float(w)]), name)[0]))
+             for name in ("saturating", "clipped", "paper")}
+    out = {}
+    for w in rates:
+        phi, turning, heading = math.radians(angle_deg), True, 0.0
+        yaw = dict.fromkeys(forms, 0.0)
+        for _ in range(int(round(window_s / dt))):
+            phi = max(0.0, phi - w * dt)
+            turning = turning and math.degrees(phi) >= ends_deg
+            heading += k_heading * math.exp(-heading_scale * phi)
+            if turning:
+                for name, f in forms.items():
+                    yaw[name] += k_yaw * f(w)
+        out[w] = {"turn_s": math.radians(angle_deg) / w, "heading": heading, "yaw_rate": yaw}
+    return out
+
+
+def print_landscape(window_s: float) -> None:
+    rows = landscape([1.0, 2.0, 3.0, 3.6, 4.0, 5.0, 6.0, 8.0], window_s)
+    print(f"Idealised 135° turns at a constant yaw rate: yaw-rate and heading terms summed over {window_s:g} s")
+    print("| yaw rate (rad/s) | turn (s) | heading | yaw_rate saturating / clipped / paper | total saturating / clipped / paper |")
+    print("|---|---|---|---|---|")
+    for w, r in rows.items():
+        y = r["yaw_rate"]
+        print(f"| {w:g} | {r['turn_s']:.2f} | {r['heading']:.0f} | {y['saturating']:.0f} / {y['clipped']:.0f} / {y['paper']:.0f} | "
+              f"{y['saturating'] + r['heading']:.0f} / {y['clipped'] + r['heading']:.0f} / {y['paper'] + r['heading']:.0f} |")
+
+
+def main(argv=None) -> None:
+    ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    ap.add_argument("checkpoints", nargs="*", type=Path)
+    ap.add_argument("--speed", type=float, default=4.5)
+    ap.add_argument("--repeats", type=int, default=32)
+    ap.add_argument("--window", type=float, default=2.0, help="seconds after the command to sum the reward over")
+    ap.add_argument("--labels", nargs="*", help="one name per checkpoint for the table (default: the path)")
+    ap.add_argument("--out", type=Path, help="write every episode's numbers here (JSON)")
+    ap.add_argument("--set", action="append", default=[], metavar="KEY=VALUE",
+                    help="change a setting of every checkpoint's config before measuring (repeatable), e.g. "
+                         "task.rewards.objective.yaw_rate.params.form=clipped: what the same policies would earn")
+    ap.add_argument("--landscape", action="store_true",
+                    help="print only the idealised table (constant-rate 135° turns; no simulator) and exit")
+    args = ap.parse_args(argv)
+    if args.landscape:
+        print_landscape(args.window)
+        return
+    if not args.checkpoints:
+        raise SystemExit("name at least one checkpoint (a model_<k>.pt file or a run / zoo folder), or --landscape")
+    if args.labels and len(args.labels) != len(args.checkpoints):
+        raise SystemExit(f"--labels: {len(args.labels)} names for {len(args.checkpoints)} checkpoints")
+    for p in args.checkpoints:
+        if not p.exists():
+            raise SystemExit(f"{p}: no such checkpoint file or folder")
+    labels = args.labels or [str(p) for p in args.checkpoints]
+    torch.manual_seed(0)
+    rows = []
+    for label, path in zip(labels, args.checkpoints):
+        row = measure(path, args.speed, args.repeats, args.window, tuple(args.set))
+        row["label"] = label
+        rows.append(row)
+        print(f"[{len(rows)}/{len(labels)}] {label}: {len(row['reward'])} turns measured", flush=True)
+    terms = list(rows[0]["terms"])
+    print(f"\n135° turns at {args.speed:g} m/s, reward summed over {args.window:g} s from the command "
+          f"(mean over the episodes that did not fall){'; with ' + ', '.join(args.set) if args.set else ''}:")
+    print("| checkpoint | falls | median push-out (m) | turn section (s) | its mean yaw rate (rad/s) | reward | "
+          + " | ".join(terms) + " | Spearman(reward, push-out) over its episodes |")
+    print("|---|---|---|---|---|---|" + "---|" * len(terms) + "---|")
+    for r in rows:
+        cells = " | ".join(f"{np.mean(r['terms'][n]):.2f}" for n in terms)
+        print(f"| {r['label']} | {r['falls']}/{r['episodes']} | {np.median(r['pushout_m']):.2f} | "
+              f"{np.mean(r['turn_section_s']):.2f} | {np.nanmean(r['turn_yaw_rate']):.2f} | "
+              f"{np.mean(r['reward']):.2f} | {cells} | {spearman(r['reward'], r['pushout_m']):+.2f} |")
+    med_push = [float(np.median(r["pushout_m"])) for r in rows]
+    med_reward = [float(np.median(r["reward"])) for r in rows]
+    print(f"\nOver the {len(rows)} checkpoints: Spearman(median reward, median push-out) = "
+          f"{spearman(med_reward, med_push):+.2f}")
+    x = np.concatenate([r["pushout_m"] for r in rows])
+    y = np.concatenate([r["reward"] for r in rows])
+    if x.size >= 3 and np.ptp(x) > 0:
+        slope = float(np.polyfit(x, y, 1)[0])
+        print(f"Over all {x.size} episodes: reward per metre of push-out {slope:+.2f} (least squares; the "
+              f"window's mean reward {y.mean():.1f}), so 0.5 m less push-out is worth {-0.5 * slope / y.mean():+.1%} of it")
+        whole = np.concatenate([r["rollout_reward"] for r in rows])
+        print(f"  and {-0.5 * slope / whole.mean():+.2%} of the reward of the whole {rows[0]['rollout_s']:.1f} s rollout "
+              f"(mean {whole.mean():.0f}; a training episode is {float(cfg_episode_s(args.checkpoints[0])):g} s)")
+        per_term = {n: float(np.polyfit(x, np.concatenate([r["terms"][n] for r in rows]), 1)[0]) for n in terms}
+        print("  by objective term (k·f summed over the window, per metre of push-out): "
+              + ", ".join(f"{n} {v:+.2f}" for n, v in per_term.items()))
+    if args.out:
+        args.out.write_text(json.dumps(rows, indent=1))
+        print(f"wrote {args.out}")
+
+
+if __name__ == "__main__":
+    main()

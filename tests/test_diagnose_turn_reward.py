@@ -1,0 +1,80 @@
+"""scripts/diagnose_turn_reward.py: the turn's reward against its push-out, episode by episode."""
+
+from __future__ import annotations
+
+import math
+from pathlib import Path
+
+import numpy as np
+import pytest
+import torch
+from envtools import load_script, make_small_env
+
+REPO = Path(__file__).resolve().parents[1]
+tr = load_script("diagnose_turn_reward")
+ZOO = REPO / "runs" / "zoo" / "turn-none"
+
+
+def test_spearman_ranks():
+    x = [0.1, 0.5, 0.2, 0.9]
+    assert tr.spearman(x, [1, 5, 2, 9]) == pytest.approx(1.0)
+    assert tr.spearman(x, [-1, -50, -2, -900]) == pytest.approx(-1.0)
+    assert math.isnan(tr.spearman(x, [3, 3, 3, 3])) and math.isnan(tr.spearman([1, 2], [2, 1]))
+
+
+def test_step_reward_is_what_the_env_pays():
+    """Rebuilt from the reward manager's per-term k·f, the reward equals env.step's (no termination fired)."""
+    env = make_small_env("task=turn", "robot=none", "stage=2", "num_envs=4")
+    try:
+        m = env.rewards
+        gen = torch.Generator().manual_seed(0)
+        for _ in range(3):
+            _, reward, dones, _ = env.step(0.3 * torch.randn(4, env.num_actions, generator=gen))
+            rebuilt = tr.step_reward(m.last_values.numpy(), m.objective.numpy(), m.reward_factor,
+                                     m.combine == "multiplicative")
+            ok = ~dones.bool().numpy()
+            assert ok.any()
+            np.testing.assert_allclose(rebuilt[ok], reward.numpy()[ok], rtol=1e-5, atol=1e-6)
+        # and the additive form is r_pos + factor · r_neg
+        w = np.array([[2.0, 1.0, -3.0]])
+        assert tr.step_reward(w, np.array([True, True, False]), 0.02, False)[0] == pytest.approx(3.0 - 0.06)
+        assert tr.step_reward(w, np.array([True, True, False]), 0.02, True)[0] == pytest.approx(3.0 * math.exp(-0.06))
+    finally:
+        env.close()
+
+
+@pytest.mark.skipif(not (ZOO / "policy.pt").is_file(), reason="no shipped turn-none policy")
+def test_measure_a_shipped_policy():
+    with pytest.raises(SystemExit, match=r"--set task\.nope=1: expected KEY=VALUE"):
+        tr.measure(ZOO, 3.0, 1, 2.0, ("task.nope=1",))
+    row = tr.measure(ZOO, 3.0, 2, 2.0)
+    n = row["episodes"] - row["falls"]
+    assert row["episodes"] == 2 and len(row["pushout_m"]) == len(row["reward"]) == n
+    assert set(row["terms"]) == {"lin_vel", "heading", "yaw_rate", "air_time"}  # the objective terms only
+    for i in range(n):
+        objective = sum(row["terms"][k][i] for k in row["terms"])
+        assert 0 < row["reward"][i] <= objective + 1e-6  # r_pos · exp(0.02 r_neg) with r_neg <= 0
+        assert row["reward"][i] < row["rollout_reward"][i]  # the window is part of the rollout
+        assert 0.3 < row["pushout_m"][i] < 3.0
+        assert 0.2 < row["turn_section_s"][i] < 2.0 and 1.0 < row["turn_yaw_rate"][i] < 8.0  # a real 135° turn
+
+
+def test_landscape_of_the_yaw_terms():
+    """The idealised constant-rate turn: with the saturating form the yaw terms pay no more for turning
+    faster than ~3 rad/s; with the clipped one they pay more up to ~6 rad/s."""
+    rates = [2.0, 3.0, 4.0, 5.0, 6.0]
+    out = tr.landscape(rates)
+    total = {form: [out[w]["heading"] + out[w]["yaw_rate"][form] for w in rates] for form in ("saturating", "clipped")}
+    assert max(total["saturating"]) == total["saturating"][1] and total["saturating"][-1] < total["saturating"][1]
+    assert all(b > a for a, b in zip(total["clipped"], total["clipped"][1:]))
+    assert out[2.0]["yaw_rate"]["clipped"] == 0.0 and out[2.0]["yaw_rate"]["paper"] < 0  # below ln(4)/0.5 rad/s
+    assert out[3.0]["turn_s"] == pytest.approx(math.radians(135) / 3.0)
+    # the heading term over the 2 s window: at most 100 steps x k_phi 4.5
+    assert all(0 < out[w]["heading"] < 450 for w in rates)
+
+
+def test_bad_arguments_are_named(tmp_path):
+    with pytest.raises(SystemExit, match="no such checkpoint"):
+        tr.main([str(tmp_path / "missing.pt")])
+    with pytest.raises(SystemExit, match="2 names for 1 checkpoints"):
+        tr.main([str(tmp_path), "--labels", "a", "b"])
