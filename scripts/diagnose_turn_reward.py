@@ -203,6 +203,15 @@ def main(argv=None) -> None:
     med_reward = [float(np.median(r["reward"])) for r in rows]
     print(f"\nOver the {len(rows)} checkpoints: Spearman(median reward, median push-out) = "
           f"{spearman(med_reward, med_push):+.2f}")
+    med_rate = [float(np.nanmean(r["turn_yaw_rate"])) for r in rows]
+    rate = np.concatenate([r["turn_yaw_rate"] for r in rows])
+    push = np.concatenate([r["pushout_m"] for r in rows])
+    keep = np.isfinite(rate)
+    line = (f"Turn yaw rate against push-out: Spearman {spearman(med_rate, med_push):+.2f} over the checkpoints, "
+            f"{spearman(rate[keep], push[keep]):+.2f} over the episodes")
+    if keep.sum() >= 3 and np.ptp(rate[keep]) > 0:
+        line += f"; {np.polyfit(rate[keep], push[keep], 1)[0]:+.2f} m of push-out per rad/s (least squares)"
+    print(line)
     x = np.concatenate([r["pushout_m"] for r in rows])
     y = np.concatenate([r["reward"] for r in rows])
     if x.size >= 3 and np.ptp(x) > 0:
