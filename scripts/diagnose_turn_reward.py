@@ -40,8 +40,7 @@ from tailwarp.env import make_env
 from tailwarp.eval.policy import build_actor, policy_fn
 from tailwarp.eval.protocols import TurnSettings, folder_eval_config, run_turn
 from tailwarp.runs import load_policy_checkpoint
-from tailwarp.math3d import wrap_to_pi
-from tailwarp.terms.rewards import yaw_rate_form
+from tailwarp.terms.rewards import yaw_rate_form, yaw_rate_toward_command
 
 
 def config_folder(path: Path) -> Path:
@@ -93,9 +92,7 @@ def measure(path: Path, speed: float, repeats: int, window_s: float, overrides: 
         def policy(obs):
             weighted.append(manager.last_values.detach().cpu().numpy().copy())  # [N, terms] of the step just taken
             turning.append(env.sections.masks()[:, turn_col].cpu().numpy() > 0.5)  # in the turn section now
-            direction = torch.sign(wrap_to_pi(env.commands.heading - env.state.base_yaw))
-            wz = (env.state.rot @ env.state.base_ang_vel_b.unsqueeze(-1))[:, 2, 0]
-            rate.append((wz * direction).cpu().numpy())  # yaw rate toward the command (rad/s), as yaw_rate reads it
+            rate.append(yaw_rate_toward_command(env).cpu().numpy())  # rad/s toward the command, as yaw_rate reads it
             return act(obs)
 
         traces, _ = run_turn(env, policy, TurnSettings(speeds_mps=(speed,), repeats=repeats))

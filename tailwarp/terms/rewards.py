@@ -54,9 +54,14 @@ def yaw_rate(env, form: str = "saturating", gain: float = 0.5, top: float = 3.0,
     - `saturating` (default): top·(1 − exp(−gain·max(w, 0))): 0 at rest, rises to the same ceiling 3
       with the same rate 0.5, never negative.
     """
+    return yaw_rate_form(yaw_rate_toward_command(env), form, gain, top, offset)
+
+
+def yaw_rate_toward_command(env) -> torch.Tensor:
+    """`[N]` ω_z (world, rad/s) signed + toward the commanded heading: the w that :func:`yaw_rate` reads."""
     direction = torch.sign(wrap_to_pi(env.commands.heading - env.state.base_yaw))
     wz = (env.state.rot @ env.state.base_ang_vel_b.unsqueeze(-1))[:, 2, 0]
-    return yaw_rate_form(wz * direction, form, gain, top, offset)
+    return wz * direction
 
 
 def yaw_rate_form(w: torch.Tensor, form: str = "saturating", gain: float = 0.5, top: float = 3.0,
