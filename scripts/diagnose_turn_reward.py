@@ -39,6 +39,7 @@ from omegaconf import OmegaConf
 from tailwarp.env import make_env
 from tailwarp.eval.policy import build_actor, policy_fn
 from tailwarp.eval.protocols import TurnSettings, folder_eval_config, run_turn
+from tailwarp.managers import combine_reward
 from tailwarp.runs import load_policy_checkpoint
 from tailwarp.terms.rewards import yaw_rate_form, yaw_rate_toward_command
 
@@ -61,11 +62,11 @@ def spearman(x, y) -> float:
 
 
 def step_reward(weighted: np.ndarray, objective: np.ndarray, factor: float, multiplicative: bool) -> np.ndarray:
-    """The reward the env pays (before any termination penalty) from its terms' k·f ``[..., terms]``:
-    eq. 1, r_pos · exp(factor · r_neg), or r_pos + factor · r_neg (tailwarp.managers.RewardManager)."""
-    r_pos = (weighted * objective).sum(-1)
-    r_neg = (weighted * ~objective).sum(-1)
-    return r_pos * np.exp(factor * r_neg) if multiplicative else r_pos + factor * r_neg
+    """The reward the env pays (before any termination penalty) from its terms' k·f ``[..., terms]``
+    (tailwarp.managers.combine_reward, eq. 1)."""
+    combined = combine_reward(torch.as_tensor(weighted), torch.as_tensor(objective, dtype=torch.bool), factor,
+                              "multiplicative" if multiplicative else "additive")
+    return combined.numpy()
 
 
 def measure(path: Path, speed: float, repeats: int, window_s: float, overrides: tuple[str, ...] = ()) -> dict:

@@ -121,11 +121,17 @@ class RewardManager:
         weighted = values * (section_masks @ self.weights)
         self.last_values = weighted
         self.episode_sums += weighted
-        r_pos = (weighted * self.objective).sum(dim=1)
-        r_neg = (weighted * ~self.objective).sum(dim=1)
-        if self.combine == "multiplicative":
-            return r_pos * torch.exp(self.reward_factor * r_neg)
-        return r_pos + self.reward_factor * r_neg
+        return combine_reward(weighted, self.objective, self.reward_factor, self.combine)
+
+
+def combine_reward(weighted: torch.Tensor, objective: torch.Tensor, factor: float, combine: str) -> torch.Tensor:
+    """Per-term k·f ``[..., terms]`` → the total reward ``[...]``: eq. 1, r_pos · exp(factor · r_neg)
+    (``multiplicative``), or r_pos + factor · r_neg (``additive``); ``objective [terms]`` marks r_pos's terms."""
+    r_pos = (weighted * objective).sum(dim=-1)
+    r_neg = (weighted * ~objective).sum(dim=-1)
+    if combine == "multiplicative":
+        return r_pos * torch.exp(factor * r_neg)
+    return r_pos + factor * r_neg
 
 
 # ----------------------------------------------------------------------------- terminations
