@@ -67,3 +67,18 @@ def test_turn_yaw_clipped_changes_only_the_yaw_rate_form():
     a, b = OmegaConf.to_container(base, resolve=True), OmegaConf.to_container(clipped, resolve=True)
     b["task"]["rewards"]["objective"]["yaw_rate"]["params"]["form"] = "saturating"
     assert a == b
+
+
+def test_turn_yaw_clipped_fall_adds_only_the_fall_penalties():
+    """experiment=turn_yaw_clipped_fall is turn_yaw_clipped with a penalty on body_contact and tilt, nothing else."""
+    clipped, fall = compose("experiment=turn_yaw_clipped"), compose("experiment=turn_yaw_clipped_fall")
+    validate_config(fall)
+    terms = fall.task.terminations
+    assert terms.body_contact.penalty < 0 and terms.tilt.penalty < 0
+    assert not terms.time_out.get("penalty")
+    assert not clipped.task.terminations.body_contact.get("penalty") and not clipped.task.terminations.tilt.get("penalty")
+    a, b = OmegaConf.to_container(clipped, resolve=True), OmegaConf.to_container(fall, resolve=True)
+    for rule in ("body_contact", "tilt"):
+        del b["task"]["terminations"][rule]["penalty"]
+        a["task"]["terminations"][rule].pop("penalty", None)
+    assert a == b
