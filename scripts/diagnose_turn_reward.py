@@ -15,6 +15,8 @@ the reward the env pays (eq. 1: r_pos · exp(0.02 · r_neg)) and each objective 
 
 Printed: per checkpoint, the median push-out, how long the turn section lasted (it ends once the heading
 is within task.sections.turn_ends_deg of the command) and the mean yaw rate toward the command in it,
+how far the path itself (the base's horizontal velocity, over 0.1 s) had turned toward the command by the
+section's end and the speed there (a body can yaw 125° while its centre of mass still runs the old way),
 the mean reward over the window and its objective terms;
 the Spearman rank correlation of reward and push-out over the episodes of each checkpoint, and over the
 checkpoints (their medians); and the least-squares slope, reward per metre of push-out, over all
@@ -37,6 +39,7 @@ import yaml
 from omegaconf import OmegaConf
 
 from tailwarp.env import make_env
+from tailwarp.eval import metrics as M
 from tailwarp.eval.policy import build_actor, policy_fn
 from tailwarp.eval.protocols import TurnSettings, folder_eval_config, run_turn
 from tailwarp.managers import combine_reward
@@ -59,6 +62,19 @@ def spearman(x, y) -> float:
         return math.nan
     rx, ry = np.argsort(np.argsort(x)), np.argsort(np.argsort(y))
     return float(np.corrcoef(rx, ry)[0, 1])
+
+
+def path_at(trace, t_end: float, span_s: float = 0.1) -> tuple[float, float]:
+    """(degrees the path has turned toward the commanded heading, speed m/s) at ``t_end``: the direction
+    and size of the base's mean horizontal velocity over the ``span_s`` before ``t_end``, against that
+    over the ``span_s`` before the command (a gait's sway averaged out); signed so that turning toward
+    the command is positive, whichever way the command turns."""
+    def velocity(t1):
+        return (M.interp_at(trace.t, trace.xy, t1) - M.interp_at(trace.t, trace.xy, t1 - span_s)) / span_s
+    v0, v1 = velocity(trace.t_cmd), velocity(t_end)
+    turned = float(M.wrap_angle(math.atan2(v1[1], v1[0]) - math.atan2(v0[1], v0[0])))
+    sign = 1.0 if float(M.wrap_angle(trace.heading_after_rad - trace.heading_before_rad)) >= 0 else -1.0
+    return math.degrees(sign * turned), float(np.linalg.norm(v1))
 
 
 def step_reward(weighted: np.ndarray, objective: np.ndarray, factor: float, multiplicative: bool) -> np.ndarray:
@@ -105,6 +121,8 @@ def measure(path: Path, speed: float, repeats: int, window_s: float, overrides: 
         ok = [i for i, tr in enumerate(traces) if tr.fell_at_s is None]
         sec = np.stack(turning[1:]) & inside[:, None]  # [T, N]: the turn section's steps in the window
         w_turn = np.stack(rate[1:])
+        ends = {i: float(t[sec[:, i]][-1]) if sec[:, i].any() else math.nan for i in ok}  # the turn section's last step
+        path = {i: path_at(traces[i], ends[i]) if math.isfinite(ends[i]) else (math.nan, math.nan) for i in ok}
         return {
             "checkpoint": str(path), "speed_mps": speed, "episodes": len(traces), "falls": len(traces) - len(ok),
             "pushout_m": [traces[i].metrics()["pushout_max_m"] for i in ok],
@@ -113,6 +131,8 @@ def measure(path: Path, speed: float, repeats: int, window_s: float, overrides: 
             "rollout_s": float(t[-1]),
             "turn_section_s": [float(sec[:, i].sum() * env.dt) for i in ok],
             "turn_yaw_rate": [float(w_turn[sec[:, i], i].mean()) if sec[:, i].any() else math.nan for i in ok],
+            "path_turned_deg": [path[i][0] for i in ok],  # at the turn section's end
+            "speed_at_section_end_mps": [path[i][1] for i in ok],
             "terms": {n: [float(w[inside, i, j].sum()) for i in ok] for j, n in enumerate(names) if objective[j]},
         }
     finally:
@@ -189,13 +209,15 @@ def main(argv=None) -> None:
     terms = list(rows[0]["terms"])
     print(f"\n135° turns at {args.speed:g} m/s, reward summed over {args.window:g} s from the command "
           f"(mean over the episodes that did not fall){'; with ' + ', '.join(args.set) if args.set else ''}:")
-    print("| checkpoint | falls | median push-out (m) | turn section (s) | its mean yaw rate (rad/s) | reward | "
+    print("| checkpoint | falls | median push-out (m) | turn section (s) | its mean yaw rate (rad/s) | "
+          "path turned at its end (°) | speed there (m/s) | reward | "
           + " | ".join(terms) + " | Spearman(reward, push-out) over its episodes |")
-    print("|---|---|---|---|---|---|" + "---|" * len(terms) + "---|")
+    print("|---|---|---|---|---|---|---|---|" + "---|" * len(terms) + "---|")
     for r in rows:
         cells = " | ".join(f"{np.mean(r['terms'][n]):.2f}" for n in terms)
         print(f"| {r['label']} | {r['falls']}/{r['episodes']} | {np.median(r['pushout_m']):.2f} | "
               f"{np.mean(r['turn_section_s']):.2f} | {np.nanmean(r['turn_yaw_rate']):.2f} | "
+              f"{np.nanmean(r['path_turned_deg']):.0f} | {np.nanmean(r['speed_at_section_end_mps']):.2f} | "
               f"{np.mean(r['reward']):.2f} | {cells} | {spearman(r['reward'], r['pushout_m']):+.2f} |")
     med_push = [float(np.median(r["pushout_m"])) for r in rows]
     med_reward = [float(np.median(r["reward"])) for r in rows]
@@ -210,6 +232,11 @@ def main(argv=None) -> None:
     if keep.sum() >= 3 and np.ptp(rate[keep]) > 0:
         line += f"; {np.polyfit(rate[keep], push[keep], 1)[0]:+.2f} m of push-out per rad/s (least squares)"
     print(line)
+    turned = np.concatenate([r["path_turned_deg"] for r in rows])
+    keep = np.isfinite(turned)
+    print(f"Path turned by the turn section's end against push-out: Spearman "
+          f"{spearman([float(np.nanmean(r['path_turned_deg'])) for r in rows], med_push):+.2f} over the checkpoints, "
+          f"{spearman(turned[keep], push[keep]):+.2f} over the episodes")
     x = np.concatenate([r["pushout_m"] for r in rows])
     y = np.concatenate([r["reward"] for r in rows])
     if x.size >= 3 and np.ptp(x) > 0:

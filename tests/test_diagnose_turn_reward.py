@@ -57,6 +57,7 @@ def test_measure_a_shipped_policy():
         assert row["reward"][i] < row["rollout_reward"][i]  # the window is part of the rollout
         assert 0.3 < row["pushout_m"][i] < 3.0
         assert 0.2 < row["turn_section_s"][i] < 2.0 and 1.0 < row["turn_yaw_rate"][i] < 8.0  # a real 135° turn
+        assert 0 < row["path_turned_deg"][i] < 180 and 0 < row["speed_at_section_end_mps"][i] < 4.0  # the path follows
 
 
 def test_landscape_of_the_yaw_terms():
@@ -78,3 +79,24 @@ def test_bad_arguments_are_named(tmp_path):
         tr.main([str(tmp_path / "missing.pt")])
     with pytest.raises(SystemExit, match="2 names for 1 checkpoints"):
         tr.main([str(tmp_path), "--labels", "a", "b"])
+
+
+def test_path_at_reads_the_velocity_direction_not_the_body_yaw():
+    """A base running 4 m/s along +x, then on a left circle of radius 2 m from t = 1 s: by t the path has
+    turned (t − 1)·v/r rad whatever the body's yaw says; a right turn command reads the same arc as negative."""
+    from types import SimpleNamespace
+
+    v, r = 4.0, 2.0
+    t = np.arange(0.0, 2.0, 0.005)
+    s = np.clip(t - 1.0, 0.0, None) * v / r  # angle along the arc
+    x = np.where(t < 1.0, v * (t - 1.0), r * np.sin(s))
+    y = np.where(t < 1.0, 0.0, r * (1.0 - np.cos(s)))
+    trace = SimpleNamespace(t=t, xy=np.stack([x, y], 1), t_cmd=1.0, yaw=np.zeros_like(t),
+                            heading_before_rad=0.0, heading_after_rad=math.radians(135))
+    turned, speed = tr.path_at(trace, 1.5)
+    # the mean velocity over the 0.1 s before t_end points along the chord: (t_end − 0.05 − 1)·v/r rad
+    assert turned == pytest.approx(math.degrees(0.45 * v / r), abs=0.5)
+    assert speed == pytest.approx(v, rel=0.01)
+    trace.heading_after_rad = -math.radians(135)
+    assert tr.path_at(trace, 1.5)[0] == pytest.approx(-turned)
+    assert tr.path_at(trace, 1.0)[0] == pytest.approx(0.0, abs=1e-9)  # nothing turned at the command
