@@ -22,7 +22,7 @@ the Spearman rank correlation of reward and push-out over the episodes of each c
 checkpoints (their medians); and the least-squares slope, reward per metre of push-out, over all
 episodes, with what 0.5 m less push-out (the paper's arm gain at 4.5 m/s) is worth as a fraction of the
 window's reward. ``--set KEY=VALUE`` rescores the same turns under another setting (the policy still
-acts as trained), ``--landscape`` prints what the yaw-rate and heading terms alone pay an idealised
+acts as trained; ``+KEY=VALUE`` adds one, e.g. a reward term), ``--landscape`` prints what the yaw-rate and heading terms alone pay an idealised
 constant-rate turn, for each yaw-rate form (no simulator).
 """
 
@@ -92,9 +92,12 @@ def measure(path: Path, speed: float, repeats: int, window_s: float, overrides: 
     cfg = folder_eval_config(config_folder(path))
     for item in overrides:
         key, sep, value = item.partition("=")
-        if not sep or OmegaConf.select(cfg, key) is None:
-            raise SystemExit(f"--set {item}: expected KEY=VALUE with KEY a setting of {config_folder(path)}/config.yaml")
-        OmegaConf.update(cfg, key, yaml.safe_load(value), merge=False)
+        add = key.startswith("+")  # +KEY=VALUE adds a setting (a new reward term), as on Hydra's command line
+        key = key.lstrip("+")
+        if not sep or (OmegaConf.select(cfg, key) is None) != add:
+            raise SystemExit(f"--set {item}: expected KEY=VALUE with KEY a setting of {config_folder(path)}/config.yaml"
+                             " (or +KEY=VALUE with KEY not one of them)")
+        OmegaConf.update(cfg, key, yaml.safe_load(value), merge=False, force_add=add)
     env = make_env(cfg, num_envs=repeats)
     try:
         actor, _ = build_actor(load_policy_checkpoint(path), cfg, env.get_observations())

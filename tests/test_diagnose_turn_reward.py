@@ -58,6 +58,15 @@ def test_measure_a_shipped_policy():
         assert 0.3 < row["pushout_m"][i] < 3.0
         assert 0.2 < row["turn_section_s"][i] < 2.0 and 1.0 < row["turn_yaw_rate"][i] < 8.0  # a real 135° turn
         assert 0 < row["path_turned_deg"][i] < 180 and 0 < row["speed_at_section_end_mps"][i] < 4.0  # the path follows
+    # rescoring: the same turns (the policy does not see the reward), one more term, lin_vel's turn part moved to it
+    with pytest.raises(SystemExit, match=r"or \+KEY=VALUE with KEY not one of them"):
+        tr.measure(ZOO, 3.0, 1, 2.0, ("+task.rewards.objective.lin_vel.k=1",))
+    wide = tr.measure(ZOO, 3.0, 2, 2.0, ("task.rewards.objective.lin_vel.k={run: 2.0, turn: 0.0}",
+                                         "+task.rewards.objective.lin_vel_turn={fn: lin_vel_tracking, k: {run: 0.0, turn: 2.0},"
+                                         " params: {scale: 0.1}}"))
+    assert set(wide["terms"]) == {"lin_vel", "lin_vel_turn", "heading", "yaw_rate", "air_time"}
+    np.testing.assert_allclose(wide["pushout_m"], row["pushout_m"])
+    assert all(a < b for a, b in zip(wide["terms"]["lin_vel"], row["terms"]["lin_vel"]))  # its turn-section share gone
 
 
 def test_landscape_of_the_yaw_terms():
