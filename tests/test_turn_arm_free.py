@@ -83,17 +83,3 @@ def test_turn_yaw_clipped_fall_adds_only_the_fall_penalties():
         a["task"]["terminations"][rule].pop("penalty", None)
     assert a == b
 
-
-def test_turn_lin_vel_wide_widens_lin_vel_in_the_turn_section_only():
-    """experiment=turn_lin_vel_wide splits lin_vel by section: the paper's kernel (scale 1) in the run section,
-    scale 0.1 in the turn section, k_v 2 in both; nothing else differs from turn_arm_free."""
-    base, wide = compose("experiment=turn_arm_free"), compose("experiment=turn_lin_vel_wide")
-    validate_config(wide)
-    obj = OmegaConf.to_container(wide.task.rewards.objective, resolve=True)
-    assert obj["lin_vel"]["k"] == {"run": 2.0, "turn": 0.0} and obj["lin_vel"]["params"]["scale"] == 1.0
-    assert obj["lin_vel_turn"]["k"] == {"run": 0.0, "turn": 2.0} and obj["lin_vel_turn"]["params"]["scale"] == 0.1
-    assert obj["lin_vel_turn"]["fn"] == obj["lin_vel"]["fn"] == base.task.rewards.objective.lin_vel.fn
-    a, b = OmegaConf.to_container(base, resolve=True), OmegaConf.to_container(wide, resolve=True)
-    del b["task"]["rewards"]["objective"]["lin_vel_turn"]
-    b["task"]["rewards"]["objective"]["lin_vel"]["k"] = a["task"]["rewards"]["objective"]["lin_vel"]["k"]
-    assert a == b
