@@ -176,7 +176,7 @@ class TailwarpEnv(VecEnv):
         self.state.update()
         self.episode_length_buf += 1
         self.feet.update(self.state.foot_contact)
-        self.commands.update(self.episode_length_buf)
+        self.commands.update(self.episode_length_buf, self.state.base_pos_w[:, :2])
 
         bad = self.sim.bad_worlds()
         self._worst_bad_step = torch.maximum(self._worst_bad_step, bad.sum())  # checked once per iteration
@@ -220,10 +220,10 @@ class TailwarpEnv(VecEnv):
         self.feet.reset(mask)
         self.sections.reset(mask)
         self.commands.resample(mask, yaw)
-        self.commands.update(self.episode_length_buf)
         if self.events is not None:
             self.events.reset(mask)
         self.state.update()
+        self.commands.update(self.episode_length_buf, self.state.base_pos_w[:, :2])  # the reset's position
         for h in self.joint_pos_hist:
             h.copy_(torch.where(mask[:, None], self.state.joint_pos, h))
 

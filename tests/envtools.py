@@ -45,7 +45,8 @@ def fake_env(n: int = 2, nu: int = 18, arm: bool = True, **state):
         nominal_joint_pos=torch.zeros(nu), nominal_base_height=0.28, foot_radius=0.02,
         leg_ids=legs, arm_ids=arm_ids, all_ids=torch.arange(nu),
         q_des=torch.zeros(n, nu), q_des_prev=torch.zeros(n, nu),
-        commands=SimpleNamespace(vx=torch.zeros(n), vy=torch.zeros(n), heading=torch.zeros(n), turned=torch.zeros(n, dtype=torch.bool)),
+        commands=SimpleNamespace(vx=torch.zeros(n), vy=torch.zeros(n), heading=torch.zeros(n), turned=torch.zeros(n, dtype=torch.bool),
+                                 turn_origin=torch.zeros(n, 2)),
         feet=SimpleNamespace(stance_time=torch.zeros(n, 4), air_time=torch.zeros(n, 4)),
         episode_length_buf=torch.zeros(n, dtype=torch.long), max_episode_length=100,
     )

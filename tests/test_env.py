@@ -224,3 +224,28 @@ def test_env_compile_gives_the_eager_numbers(task):
     finally:
         for e in envs:
             e.close()
+
+
+def test_turn_origin_is_where_the_base_was_when_the_turn_fired():
+    """The env hands Commands.update the base position: stage 1 turns at the reset, stage 2 after the run-up."""
+    e1 = make_small_env("robot=none", "task=turn", "stage=1")
+    try:
+        e1.reset_all()
+        assert e1.commands.turned.all()
+        assert torch.equal(e1.commands.turn_origin, e1.state.base_pos_w[:, :2])
+    finally:
+        e1.close()
+    env = make_small_env("robot=none", "task=turn", "stage=2", "task.commands.run_s=0.06")
+    try:
+        env.reset_all()
+        assert not env.commands.turned.any()
+        fired = torch.zeros(env.num_envs, dtype=torch.bool)
+        for _ in range(6):
+            before = env.commands.turned.clone()
+            env.step(torch.zeros(env.num_envs, env.num_actions))
+            now = env.commands.turned & ~before & (env.episode_length_buf > 0)  # fired on this step, not at a reset
+            assert torch.equal(env.commands.turn_origin[now], env.state.base_pos_w[now, :2])
+            fired |= now
+        assert fired.all()
+    finally:
+        env.close()

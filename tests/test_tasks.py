@@ -503,3 +503,18 @@ def test_spread_episode_starts_delays_the_pushes():
         assert torch.equal(env.events.next_step - before, env.episode_length_buf)
     finally:
         env.close()
+
+
+def test_commands_keep_where_the_turn_was_issued():
+    """Commands.update records the base position of the step the turn fires as `turn_origin`, and keeps it."""
+    from tailwarp.tasks.commands import Commands
+
+    cfg = compose_cfg("task=turn", "stage=2").task.commands
+    c = Commands(2, "cpu", cfg, 0.02, torch.Generator().manual_seed(0))
+    c.resample(torch.ones(2, dtype=torch.bool), torch.zeros(2))
+    c.turn_step[:] = torch.tensor([3, 5])
+    xy = lambda k: torch.tensor([[float(k), 0.0], [float(k), 1.0]])  # noqa: E731
+    for k in range(8):
+        c.update(torch.full((2,), k), xy(k))
+    assert c.turned.all()
+    assert torch.equal(c.turn_origin, torch.tensor([[3.0, 0.0], [5.0, 1.0]]))

@@ -226,3 +226,27 @@ def test_observation_noise_only_on_the_policy_group():
     assert mgr.layout == {"policy": [["joint_vel", 18]], "critic": [["joint_vel", 18]]}
     with pytest.raises(TermConfigError, match="not observed"):
         ObservationManager(env, {"policy": ["joint_vel"]}, {"joint_pos": 0.1}, torch.Generator())
+
+
+def test_pushout_distance_is_the_evaluations_distance_to_the_ideal_half_line():
+    """pushout_distance: 0 before the turn; after it, the base's distance from the half-line that starts
+    where the turn was issued and runs along the commanded heading (eval's distance_to_ray), behind it
+    the distance to its start."""
+    import numpy as np
+
+    from tailwarp.eval.metrics import distance_to_ray
+
+    n = 5
+    env = fake_env(n=n)
+    heading = math.radians(135.0)
+    env.commands.heading[:] = heading
+    env.commands.turn_origin[:] = torch.tensor([1.0, 2.0])
+    env.commands.turned[:] = torch.tensor([False, True, True, True, True])
+    xy = torch.tensor([[5.0, 5.0], [1.0, 2.0], [2.5, 2.0], [0.0, 3.0], [1.0, 4.0]])  # -, corner, overshoot, on it, off it
+    env.state.base_pos_w[:, :2] = xy
+    got = r("pushout_distance", env)
+    want = distance_to_ray(xy[1:].numpy(), np.array([1.0, 2.0]), heading)
+    assert got[0].item() == 0.0  # no turn yet
+    np.testing.assert_allclose(got[1:].numpy(), want, atol=1e-6)
+    assert got[1].item() == pytest.approx(0.0) and got[2].item() == pytest.approx(1.5)  # behind: to the corner
+    assert got[3].item() == pytest.approx(0.0, abs=1e-6) and got[4].item() == pytest.approx(math.sqrt(2.0))

@@ -83,3 +83,15 @@ def test_turn_yaw_clipped_fall_adds_only_the_fall_penalties():
         a["task"]["terminations"][rule].pop("penalty", None)
     assert a == b
 
+
+
+def test_turn_pushout_adds_only_the_pushout_constraint():
+    """experiment=turn_pushout is turn_arm_free plus one constraint term, pushout_distance with k < 0."""
+    base, po = compose("experiment=turn_arm_free"), compose("experiment=turn_pushout")
+    validate_config(po)
+    term = po.task.rewards.constraint.pushout
+    assert term.fn == "pushout_distance" and float(term.k) < 0
+    assert "pushout" not in base.task.rewards.constraint
+    a, b = OmegaConf.to_container(base, resolve=True), OmegaConf.to_container(po, resolve=True)
+    del b["task"]["rewards"]["constraint"]["pushout"]
+    assert a == b

@@ -41,6 +41,7 @@ class Commands:
         self.heading0, self.turn_angle = z(), z()
         self.turn_step = torch.full((num_envs,), -1, dtype=torch.long, device=device)
         self.turned = torch.zeros(num_envs, dtype=torch.bool, device=device)
+        self.turn_origin = torch.zeros(num_envs, 2, device=device)  # base xy (m) where the turn was issued
         self.vx_override: float | None = None  # set by a curriculum
         self.curriculum_vx = str(cfg.get("curriculum_vx", "fixed"))
         if self.curriculum_vx not in CURRICULUM_VX:
@@ -92,9 +93,12 @@ class Commands:
         pending = (~self.turned) & (self.turn_step >= 0)
         self.turn_step.copy_(torch.where(pending, self.turn_step + steps, self.turn_step))
 
-    def update(self, episode_step: torch.Tensor) -> None:
-        """Issue the turn in worlds whose episode reached `turn_step` (call after each step and reset)."""
+    def update(self, episode_step: torch.Tensor, base_xy: torch.Tensor) -> None:
+        """Issue the turn in worlds whose episode reached `turn_step` (call after each step and reset, with
+        the base's world position `base_xy [N, 2]`, kept as `turn_origin` where the turn is issued: the
+        corner of the ideal path)."""
         fire = (~self.turned) & (self.turn_step >= 0) & (episode_step >= self.turn_step)
         self.heading.copy_(torch.where(fire, self.heading0 + self.turn_angle, self.heading))
+        self.turn_origin.copy_(torch.where(fire[:, None], base_xy, self.turn_origin))
         self.turned |= fire
 

@@ -179,3 +179,21 @@ def arm_floor_clearance(env, height_m: float = 0.25) -> torch.Tensor:
         return torch.zeros(env.num_envs, device=env.device)
     z = env.arm_geoms.lowest_z(env.sim.geom_xpos, env.sim.geom_xmat)
     return (height_m - z).clamp_min(0.0).pow(2).sum(dim=1)
+
+
+@register("reward")
+def pushout_distance(env) -> torch.Tensor:
+    """Distance (m) of the base from the ideal path after the turn command, 0 before it: the ideal path is
+    the half-line from where the turn was issued (`commands.turn_origin`) along the commanded heading;
+    points behind its start count their distance to it (the per-step form of the evaluation's push-out,
+    tailwarp.eval.metrics.distance_to_ray).
+
+    Not in the paper (ours, session 16; off unless configured). Every turn policy turns by braking, and
+    no term of Table II pays for braking sooner or harder (docs/results/turn-fall-penalty-cpu-pilot-
+    session16/); this one is the push-out itself, for a constraint coefficient k < 0.
+    """
+    c = env.commands
+    d = env.state.base_pos_w[:, :2] - c.turn_origin
+    u = torch.stack([torch.cos(c.heading), torch.sin(c.heading)], dim=-1)
+    s = (d * u).sum(dim=-1, keepdim=True).clamp_min(0.0)
+    return torch.where(c.turned, (d - s * u).norm(dim=-1), torch.zeros_like(d[:, 0]))
