@@ -125,7 +125,7 @@ def measure(path: Path, speed: float, repeats: int, window_s: float, overrides: 
         sec = np.stack(turning[1:]) & inside[:, None]  # [T, N]: the turn section's steps in the window
         w_turn = np.stack(rate[1:])
         ends = {i: float(t[sec[:, i]][-1]) if sec[:, i].any() else math.nan for i in ok}  # the turn section's last step
-        path = {i: path_at(traces[i], ends[i]) if math.isfinite(ends[i]) else (math.nan, math.nan) for i in ok}
+        at_end = {i: path_at(traces[i], ends[i]) if math.isfinite(ends[i]) else (math.nan, math.nan) for i in ok}
         return {
             "checkpoint": str(path), "speed_mps": speed, "episodes": len(traces), "falls": len(traces) - len(ok),
             "pushout_m": [traces[i].metrics()["pushout_max_m"] for i in ok],
@@ -134,8 +134,8 @@ def measure(path: Path, speed: float, repeats: int, window_s: float, overrides: 
             "rollout_s": float(t[-1]),
             "turn_section_s": [float(sec[:, i].sum() * env.dt) for i in ok],
             "turn_yaw_rate": [float(w_turn[sec[:, i], i].mean()) if sec[:, i].any() else math.nan for i in ok],
-            "path_turned_deg": [path[i][0] for i in ok],  # at the turn section's end
-            "speed_at_section_end_mps": [path[i][1] for i in ok],
+            "path_turned_deg": [at_end[i][0] for i in ok],  # at the turn section's end
+            "speed_at_section_end_mps": [at_end[i][1] for i in ok],
             "terms": {n: [float(w[inside, i, j].sum()) for i in ok] for j, n in enumerate(names) if objective[j]},
         }
     finally:

@@ -50,6 +50,7 @@ def test_measure_a_shipped_policy():
     row = tr.measure(ZOO, 3.0, 2, 2.0)
     n = row["episodes"] - row["falls"]
     assert row["episodes"] == 2 and len(row["pushout_m"]) == len(row["reward"]) == n
+    assert row["checkpoint"] == str(ZOO)
     assert set(row["terms"]) == {"lin_vel", "heading", "yaw_rate", "air_time"}  # the objective terms only
     for i in range(n):
         objective = sum(row["terms"][k][i] for k in row["terms"])
