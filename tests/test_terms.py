@@ -250,3 +250,22 @@ def test_pushout_distance_is_the_evaluations_distance_to_the_ideal_half_line():
     np.testing.assert_allclose(got[1:].numpy(), want, atol=1e-6)
     assert got[1].item() == pytest.approx(0.0) and got[2].item() == pytest.approx(1.5)  # behind: to the corner
     assert got[3].item() == pytest.approx(0.0, abs=1e-6) and got[4].item() == pytest.approx(math.sqrt(2.0))
+
+
+def test_velocity_heading_tracking_scores_the_direction_of_motion_and_ramps_with_speed():
+    """velocity_heading_tracking: exp(−scale·angle) between the commanded heading and the horizontal
+    velocity, whatever way the body points; times min(1, speed / full_speed_mps)."""
+    env = fake_env(n=5)
+    env.commands.heading[:] = math.radians(90.0)
+    env.state.base_yaw[:] = 0.0  # the body points along x in every world
+    env.state.base_lin_vel_w[:] = torch.tensor([
+        [0.0, 3.0, 0.0],    # moving along the command: full pay
+        [3.0, 0.0, 0.0],    # moving the way the body points, 90° off the command
+        [0.0, 0.5, 0.0],    # along the command at half of full_speed_mps
+        [0.0, 0.0, -2.0],   # falling straight down: no horizontal motion, no pay
+        [-3.0, 0.0, 0.0],   # 90° off the other way (wraps)
+    ])
+    got = r("velocity_heading_tracking", env, scale=2.5, full_speed_mps=1.0)
+    off = math.exp(-2.5 * math.pi / 2)
+    assert got.tolist() == pytest.approx([1.0, off, 0.5, 0.0, off], abs=1e-6)
+    assert r("heading_tracking", env)[0].item() == pytest.approx(off)  # the body term: 90° off in world 0

@@ -95,3 +95,16 @@ def test_turn_pushout_adds_only_the_pushout_constraint():
     a, b = OmegaConf.to_container(base, resolve=True), OmegaConf.to_container(po, resolve=True)
     del b["task"]["rewards"]["constraint"]["pushout"]
     assert a == b
+
+
+def test_turn_path_heading_adds_only_the_path_heading_objective():
+    """experiment=turn_path_heading is turn_arm_free plus one objective term, velocity_heading_tracking
+    with k > 0 in both sections; Table II's body heading term is unchanged."""
+    base, ph = compose("experiment=turn_arm_free"), compose("experiment=turn_path_heading")
+    validate_config(ph)
+    term = ph.task.rewards.objective.path_heading
+    assert term.fn == "velocity_heading_tracking" and float(term.k.run) > 0 and float(term.k.turn) > 0
+    assert ph.task.rewards.objective.heading == base.task.rewards.objective.heading
+    a, b = OmegaConf.to_container(base, resolve=True), OmegaConf.to_container(ph, resolve=True)
+    del b["task"]["rewards"]["objective"]["path_heading"]
+    assert a == b

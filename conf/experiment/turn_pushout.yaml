@@ -11,6 +11,9 @@
 # k = −5: 2.1 %, k = −20: 4.7 % (the window's reward 14 % / 44 % lower). It keeps charging while the
 # base runs offset from the ideal line after the turn, so it also pays for rejoining the line, which
 # the evaluation's push-out (a maximum) does not score. k is the knob: task.rewards.constraint.pushout.k.
+# CPU pilot (session 17; 256 worlds, 66 / 82 iterations from the shipped policies): push-out at 4.5 m/s
+# WidowX 2.06 m, bare 1.97 m, against the control's 1.91 / 1.63: worse; both yawed slower
+# (docs/results/turn-path-heading-session17/).
 defaults:
   - turn_arm_free
   - _self_

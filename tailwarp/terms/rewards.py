@@ -44,6 +44,22 @@ def heading_tracking(env, scale: float = 2.5) -> torch.Tensor:
 
 
 @register("reward")
+def velocity_heading_tracking(env, scale: float = 2.5, full_speed_mps: float = 1.0) -> torch.Tensor:
+    """exp(−scale·angle(φ_x^cmd, v̂)) · min(1, ‖v_xy‖ / full_speed_mps): `heading_tracking` scored on the
+    direction the base moves (its horizontal velocity) instead of the way its body x axis points.
+
+    Not in the paper (ours, session 17; off unless configured). Every turn policy turns its body well
+    before its path (docs/results/turn-fall-penalty-cpu-pilot-session16/), and Table II's heading term
+    pays for the body. This pays for turning the path. A standing base has no direction of motion, so
+    the pay ramps in linearly with speed and is full from `full_speed_mps` on: braking to a stop earns 0.
+    """
+    v = env.state.base_lin_vel_w[:, :2]
+    speed = v.norm(dim=-1)
+    angle = wrap_to_pi(env.commands.heading - torch.atan2(v[:, 1], v[:, 0])).abs()
+    return torch.exp(-scale * angle) * (speed / full_speed_mps).clamp(max=1.0)
+
+
+@register("reward")
 def yaw_rate(env, form: str = "saturating", gain: float = 0.5, top: float = 3.0, offset: float = 12.0) -> torch.Tensor:
     """Angular-velocity reward of Table II, w = ω_z (world) signed toward the commanded heading.
 
