@@ -77,6 +77,38 @@ def path_at(trace, t_end: float, span_s: float = 0.1) -> tuple[float, float]:
     return math.degrees(sign * turned), float(np.linalg.norm(v1))
 
 
+def friction_use(trace, mu: float, g: float = 9.81, span_s: float = 0.1, step_s: float = 0.02) -> dict:
+    """How much of the floor's friction (at most mu·g of horizontal acceleration for any body) the base's
+    motion used in the turn, read from its path alone. a(t) is the base's horizontal acceleration, the
+    central difference of its velocity, each over ``span_s`` (a gait's sway smoothed out; the base, not
+    the whole robot's centre of mass, so an arm or legs swinging under it add noise).
+
+    - ``decel_frac``: v² / (2·push-out) / (mu·g), v the speed before the command: the constant
+      deceleration a straight stop would need to end this far out, against the friction limit. At 135°
+      the point-mass bound is within 0.02 m of that stop (scripts/pushout_bound.py), so 1 is the best
+      any robot can do and the shortfall is what the motion loses.
+    - ``onset_s``: time from the command until |a| first reaches half of mu·g.
+    - ``mean_frac``: mean |a| / (mu·g) from the command to the moment of the largest distance from the
+      ideal line (the push-out's moment)."""
+    h = span_s / 2
+    push = M.pushout_max_m(trace.t, trace.xy, trace.t_cmd, trace.heading_after_rad)
+    v0 = M.speed_before_mps(trace.t, trace.xy, trace.t_cmd)
+    after = trace.t >= trace.t_cmd
+    p_cmd = M.interp_at(trace.t, trace.xy, trace.t_cmd)
+    dist = M.distance_to_ray(trace.xy[after], p_cmd, trace.heading_after_rad)
+    t_push = float(trace.t[after][int(np.argmax(dist))])
+    ts = np.arange(trace.t_cmd, min(t_push, trace.t[-1] - 2 * h) + 1e-9, step_s)
+
+    def vel(tq):
+        return (M.interp_at(trace.t, trace.xy, tq + h) - M.interp_at(trace.t, trace.xy, tq - h)) / span_s
+
+    acc = np.array([np.linalg.norm(vel(tq + h) - vel(tq - h)) / span_s for tq in ts]) / (mu * g)
+    reached = np.nonzero(acc >= 0.5)[0]
+    return {"decel_frac": v0 ** 2 / (2 * push) / (mu * g) if push > 0 else math.nan,
+            "onset_s": float(ts[reached[0]] - trace.t_cmd) if reached.size else math.nan,
+            "mean_frac": float(acc.mean()) if acc.size else math.nan}
+
+
 def step_reward(weighted: np.ndarray, objective: np.ndarray, factor: float, multiplicative: bool) -> np.ndarray:
     """The reward the env pays (before any termination penalty) from its terms' k·f ``[..., terms]``
     (tailwarp.managers.combine_reward, eq. 1)."""
@@ -126,6 +158,8 @@ def measure(path: Path, speed: float, repeats: int, window_s: float, overrides: 
         w_turn = np.stack(rate[1:])
         ends = {i: float(t[sec[:, i]][-1]) if sec[:, i].any() else math.nan for i in ok}  # the turn section's last step
         at_end = {i: path_at(traces[i], ends[i]) if math.isfinite(ends[i]) else (math.nan, math.nan) for i in ok}
+        mu = float(cfg.sim.floor_friction)
+        grip = {i: friction_use(traces[i], mu) for i in ok}
         return {
             "checkpoint": str(path), "speed_mps": speed, "episodes": len(traces), "falls": len(traces) - len(ok),
             "pushout_m": [traces[i].metrics()["pushout_max_m"] for i in ok],
@@ -136,6 +170,7 @@ def measure(path: Path, speed: float, repeats: int, window_s: float, overrides: 
             "turn_yaw_rate": [float(w_turn[sec[:, i], i].mean()) if sec[:, i].any() else math.nan for i in ok],
             "path_turned_deg": [at_end[i][0] for i in ok],  # at the turn section's end
             "speed_at_section_end_mps": [at_end[i][1] for i in ok],
+            **{k: [grip[i][k] for i in ok] for k in ("decel_frac", "onset_s", "mean_frac")},  # friction_use
             "terms": {n: [float(w[inside, i, j].sum()) for i in ok] for j, n in enumerate(names) if objective[j]},
         }
     finally:
@@ -222,6 +257,14 @@ def main(argv=None) -> None:
               f"{np.mean(r['turn_section_s']):.2f} | {np.nanmean(r['turn_yaw_rate']):.2f} | "
               f"{np.nanmean(r['path_turned_deg']):.0f} | {np.nanmean(r['speed_at_section_end_mps']):.2f} | "
               f"{np.mean(r['reward']):.2f} | {cells} | {spearman(r['reward'], r['pushout_m']):+.2f} |")
+    print("\nFriction used (friction_use; mu = the checkpoint's sim.floor_friction; means over the episodes): "
+          "a straight stop's deceleration that ends as far out, the time until the base's acceleration first "
+          "reaches half of mu·g, and its mean up to the push-out's moment, each as a fraction of mu·g:")
+    print("| checkpoint | median push-out (m) | straight-stop deceleration / mu·g | onset of mu·g/2 (s) | mean |a| / mu·g to the push-out |")
+    print("|---|---|---|---|---|")
+    for r in rows:
+        print(f"| {r['label']} | {np.median(r['pushout_m']):.2f} | {np.nanmean(r['decel_frac']):.2f} | "
+              f"{np.nanmean(r['onset_s']):.2f} | {np.nanmean(r['mean_frac']):.2f} |")
     med_push = [float(np.median(r["pushout_m"])) for r in rows]
     med_reward = [float(np.median(r["reward"])) for r in rows]
     print(f"\nOver the {len(rows)} checkpoints: Spearman(median reward, median push-out) = "
@@ -240,6 +283,11 @@ def main(argv=None) -> None:
     print(f"Path turned by the turn section's end against push-out: Spearman "
           f"{spearman([float(np.nanmean(r['path_turned_deg'])) for r in rows], med_push):+.2f} over the checkpoints, "
           f"{spearman(turned[keep], push[keep]):+.2f} over the episodes")
+    for key, what in (("mean_frac", "Mean |a| / mu·g to the push-out"), ("onset_s", "Onset of mu·g/2")):
+        vals = np.concatenate([r[key] for r in rows])
+        keep = np.isfinite(vals)
+        print(f"{what} against push-out: Spearman {spearman([float(np.nanmean(r[key])) for r in rows], med_push):+.2f} "
+              f"over the checkpoints, {spearman(vals[keep], push[keep]):+.2f} over the episodes")
     x = np.concatenate([r["pushout_m"] for r in rows])
     y = np.concatenate([r["reward"] for r in rows])
     if x.size >= 3 and np.ptp(x) > 0:

@@ -59,6 +59,7 @@ def test_measure_a_shipped_policy():
         assert 0.3 < row["pushout_m"][i] < 3.0
         assert 0.2 < row["turn_section_s"][i] < 2.0 and 1.0 < row["turn_yaw_rate"][i] < 8.0  # a real 135° turn
         assert 0 < row["path_turned_deg"][i] < 180 and 0 < row["speed_at_section_end_mps"][i] < 4.0  # the path follows
+        assert 0.2 < row["decel_frac"][i] < 1.2 and 0.2 < row["mean_frac"][i] < 1.5 and 0 <= row["onset_s"][i] < 0.5
     # rescoring: the same turns (the policy does not see the reward), one more term, lin_vel's turn part moved to it
     with pytest.raises(SystemExit, match=r"or \+KEY=VALUE with KEY not one of them"):
         tr.measure(ZOO, 3.0, 1, 2.0, ("+task.rewards.objective.lin_vel.k=1",))
@@ -110,3 +111,26 @@ def test_path_at_reads_the_velocity_direction_not_the_body_yaw():
     trace.heading_after_rad = -math.radians(135)
     assert tr.path_at(trace, 1.5)[0] == pytest.approx(-turned)
     assert tr.path_at(trace, 1.0)[0] == pytest.approx(0.0, abs=1e-9)  # nothing turned at the command
+
+
+def test_friction_use_reads_the_deceleration_and_its_onset_from_the_path():
+    """A base at 4 m/s along +x brakes straight at 6 m/s² from `delay` s after the command (t = 1 s) to a
+    stop. Behind the 135° line every point counts its distance to the corner, so the push-out is
+    4·delay + 4²/12 m; the straight-stop deceleration that ends as far out is then 6 m/s² only without a
+    delay, the onset is the delay (within the 0.1 s smoothing), and the mean acceleration up to the stop
+    is 6 m/s² over the braking, less over the delay."""
+    from types import SimpleNamespace
+
+    v, a, mu, g = 4.0, 6.0, 0.8, 9.81
+    t = np.arange(0.0, 3.0, 0.002)
+    for delay in (0.0, 0.2):
+        tb = np.clip(t - 1.0 - delay, 0.0, v / a)  # time spent braking
+        x = np.where(t < 1.0 + delay, v * (t - 1.0), v * delay + v * tb - 0.5 * a * tb ** 2)
+        trace = SimpleNamespace(t=t, xy=np.stack([x, np.zeros_like(t)], 1), t_cmd=1.0, yaw=np.zeros_like(t),
+                                heading_before_rad=0.0, heading_after_rad=math.radians(135))
+        got = tr.friction_use(trace, mu, g)
+        push = v * delay + v ** 2 / (2 * a)
+        assert got["decel_frac"] == pytest.approx(v ** 2 / (2 * push) / (mu * g), rel=0.01)
+        assert got["onset_s"] == pytest.approx(delay, abs=0.06)
+        braking = (v / a) / (v / a + delay)  # the share of the time to the stop spent braking
+        assert got["mean_frac"] == pytest.approx(braking * a / (mu * g), rel=0.1)
