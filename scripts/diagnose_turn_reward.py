@@ -2,6 +2,7 @@
 
     python scripts/diagnose_turn_reward.py CKPT_OR_FOLDER [...] [--speed 4.5] [--repeats 32] [--window 2.0]
         [--labels a b ...] [--out table.json] [--set KEY=VALUE ...]
+    python scripts/diagnose_turn_reward.py --from-json a.json b.json [--labels ...]   (pool earlier --out files)
     python scripts/diagnose_turn_reward.py --landscape
 
 Session 14 found the turn policies' push-out at 4.5 m/s moving by up to 0.3 m from checkpoint to
@@ -220,6 +221,8 @@ def main(argv=None) -> None:
     ap.add_argument("--window", type=float, default=2.0, help="seconds after the command to sum the reward over")
     ap.add_argument("--labels", nargs="*", help="one name per checkpoint for the table (default: the path)")
     ap.add_argument("--out", type=Path, help="write every episode's numbers here (JSON)")
+    ap.add_argument("--from-json", nargs="+", type=Path, metavar="FILE",
+                    help="print the tables for rows an earlier --out wrote (several files are pooled), measuring nothing")
     ap.add_argument("--set", action="append", default=[], metavar="KEY=VALUE",
                     help="change a setting of every checkpoint's config before measuring (repeatable), e.g. "
                          "task.rewards.objective.yaw_rate.params.form=clipped: what the same policies would earn")
@@ -228,6 +231,18 @@ def main(argv=None) -> None:
     args = ap.parse_args(argv)
     if args.landscape:
         print_landscape(args.window)
+        return
+    if args.from_json:
+        rows = []
+        for f in args.from_json:
+            if not f.is_file():
+                raise SystemExit(f"--from-json {f}: no such file (write one with --out)")
+            rows += json.loads(f.read_text())
+        if args.labels and len(args.labels) != len(rows):
+            raise SystemExit(f"--labels: {len(args.labels)} names for {len(rows)} checkpoints in --from-json")
+        for label, row in zip(args.labels or [], rows):
+            row["label"] = label
+        report(rows, args)
         return
     if not args.checkpoints:
         raise SystemExit("name at least one checkpoint (a model_<k>.pt file or a run / zoo folder), or --landscape")
@@ -244,8 +259,16 @@ def main(argv=None) -> None:
         row["label"] = label
         rows.append(row)
         print(f"[{len(rows)}/{len(labels)}] {label}: {len(row['reward'])} turns measured", flush=True)
-    terms = list(rows[0]["terms"])
-    print(f"\n135° turns at {args.speed:g} m/s, reward summed over {args.window:g} s from the command "
+    report(rows, args)
+    if args.out:
+        args.out.write_text(json.dumps(rows, indent=1))
+        print(f"wrote {args.out}")
+
+
+def report(rows: list[dict], args) -> None:
+    """Print the tables and correlations of :func:`main` for measured rows (fresh, or from --from-json)."""
+    terms = [n for n in rows[0]["terms"] if all(n in r["terms"] for r in rows)]  # the terms every row has
+    print(f"\n135° turns at {rows[0]['speed_mps']:g} m/s, reward summed over {args.window:g} s from the command "
           f"(mean over the episodes that did not fall){'; with ' + ', '.join(args.set) if args.set else ''}:")
     print("| checkpoint | falls | median push-out (m) | turn section (s) | its mean yaw rate (rad/s) | "
           "path turned at its end (°) | speed there (m/s) | reward | "
@@ -295,14 +318,13 @@ def main(argv=None) -> None:
         print(f"Over all {x.size} episodes: reward per metre of push-out {slope:+.2f} (least squares; the "
               f"window's mean reward {y.mean():.1f}), so 0.5 m less push-out is worth {-0.5 * slope / y.mean():+.1%} of it")
         whole = np.concatenate([r["rollout_reward"] for r in rows])
+        first = Path(rows[0]["checkpoint"])
+        episode = f"; a training episode is {cfg_episode_s(first):g} s" if first.exists() else ""
         print(f"  and {-0.5 * slope / whole.mean():+.2%} of the reward of the whole {rows[0]['rollout_s']:.1f} s rollout "
-              f"(mean {whole.mean():.0f}; a training episode is {float(cfg_episode_s(args.checkpoints[0])):g} s)")
+              f"(mean {whole.mean():.0f}{episode})")
         per_term = {n: float(np.polyfit(x, np.concatenate([r["terms"][n] for r in rows]), 1)[0]) for n in terms}
         print("  by objective term (k·f summed over the window, per metre of push-out): "
               + ", ".join(f"{n} {v:+.2f}" for n, v in per_term.items()))
-    if args.out:
-        args.out.write_text(json.dumps(rows, indent=1))
-        print(f"wrote {args.out}")
 
 
 if __name__ == "__main__":

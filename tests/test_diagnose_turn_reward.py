@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import json
 import math
 from pathlib import Path
 
@@ -134,3 +135,29 @@ def test_friction_use_reads_the_deceleration_and_its_onset_from_the_path():
         assert got["onset_s"] == pytest.approx(delay, abs=0.06)
         braking = (v / a) / (v / a + delay)  # the share of the time to the stop spent braking
         assert got["mean_frac"] == pytest.approx(braking * a / (mu * g), rel=0.1)
+
+
+def test_from_json_pools_earlier_rows_without_measuring(tmp_path, capsys):
+    """--from-json prints the tables for rows earlier --out files hold, pooled over files, listing only
+    the objective terms every row has; a missing file and a wrong label count are named."""
+    def row(label, push, extra_term):
+        n = len(push)
+        terms = {"heading": [1.0] * n, **({"path_heading": [2.0] * n} if extra_term else {})}
+        return {"checkpoint": "gone/model_1.pt", "label": label, "speed_mps": 4.5, "episodes": n, "falls": 0,
+                "pushout_m": push, "reward": [10.0 - p for p in push], "rollout_reward": [50.0] * n, "rollout_s": 6.0,
+                "turn_section_s": [0.8] * n, "turn_yaw_rate": [2.5 + 0.1 * i for i in range(n)],
+                "path_turned_deg": [90.0] * n, "speed_at_section_end_mps": [1.0] * n, "decel_frac": [0.7] * n,
+                "onset_s": [0.1] * n, "mean_frac": [0.8 - 0.1 * p for p in push], "terms": terms}
+    a, b = tmp_path / "a.json", tmp_path / "b.json"
+    a.write_text(json.dumps([row("first", [1.6, 1.7, 1.8], False)]))
+    b.write_text(json.dumps([row("second", [1.9, 2.0, 2.1], True)]))
+    tr.main(["--from-json", str(a), str(b), "--labels", "x", "y"])
+    out = capsys.readouterr().out
+    assert "| x | 0/3 | 1.70 |" in out and "| y | 0/3 | 2.00 |" in out
+    assert "path_heading" not in out  # the second row has it, the first does not
+    assert "Mean |a| / mu·g to the push-out against push-out: Spearman -1.00 over the checkpoints" not in out  # 2 < 3
+    assert "-1.00 over the episodes" in out  # mean_frac falls as push-out grows, over all 6 episodes
+    with pytest.raises(SystemExit, match="no such file"):
+        tr.main(["--from-json", str(tmp_path / "nope.json")])
+    with pytest.raises(SystemExit, match="3 names for 2 checkpoints"):
+        tr.main(["--from-json", str(a), str(b), "--labels", "p", "q", "r"])
