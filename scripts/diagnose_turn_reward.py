@@ -233,6 +233,8 @@ def main(argv=None) -> None:
         print_landscape(args.window)
         return
     if args.from_json:
+        if args.checkpoints or args.set:
+            raise SystemExit("--from-json measures nothing: leave out the checkpoints and --set")
         rows = []
         for f in args.from_json:
             if not f.is_file():

@@ -159,5 +159,7 @@ def test_from_json_pools_earlier_rows_without_measuring(tmp_path, capsys):
     assert "-1.00 over the episodes" in out  # mean_frac falls as push-out grows, over all 6 episodes
     with pytest.raises(SystemExit, match="no such file"):
         tr.main(["--from-json", str(tmp_path / "nope.json")])
+    with pytest.raises(SystemExit, match="measures nothing"):
+        tr.main(["--from-json", str(a), "--set", "task.x=1"])
     with pytest.raises(SystemExit, match="3 names for 2 checkpoints"):
         tr.main(["--from-json", str(a), str(b), "--labels", "p", "q", "r"])
