@@ -78,6 +78,14 @@ def path_at(trace, t_end: float, span_s: float = 0.1) -> tuple[float, float]:
     return math.degrees(sign * turned), float(np.linalg.norm(v1))
 
 
+def pushout_moment_s(trace) -> float:
+    """When (s) the base is farthest from the ideal line after the command: the push-out's moment."""
+    after = trace.t >= trace.t_cmd
+    p_cmd = M.interp_at(trace.t, trace.xy, trace.t_cmd)
+    dist = M.distance_to_ray(trace.xy[after], p_cmd, trace.heading_after_rad)
+    return float(trace.t[after][int(np.argmax(dist))])
+
+
 def friction_use(trace, mu: float, g: float = 9.81, span_s: float = 0.1, step_s: float = 0.02) -> dict:
     """How much of the floor's friction (at most mu·g of horizontal acceleration for any body) the base's
     motion used in the turn, read from its path alone. a(t) is the base's horizontal acceleration, the
@@ -94,10 +102,7 @@ def friction_use(trace, mu: float, g: float = 9.81, span_s: float = 0.1, step_s:
     h = span_s / 2
     push = M.pushout_max_m(trace.t, trace.xy, trace.t_cmd, trace.heading_after_rad)
     v0 = M.speed_before_mps(trace.t, trace.xy, trace.t_cmd)
-    after = trace.t >= trace.t_cmd
-    p_cmd = M.interp_at(trace.t, trace.xy, trace.t_cmd)
-    dist = M.distance_to_ray(trace.xy[after], p_cmd, trace.heading_after_rad)
-    t_push = float(trace.t[after][int(np.argmax(dist))])
+    t_push = pushout_moment_s(trace)
     ts = np.arange(trace.t_cmd, min(t_push, trace.t[-1] - 2 * h) + 1e-9, step_s)
 
     def vel(tq):

@@ -269,3 +269,22 @@ def test_velocity_heading_tracking_scores_the_direction_of_motion_and_ramps_with
     off = math.exp(-2.5 * math.pi / 2)
     assert got.tolist() == pytest.approx([1.0, off, 0.5, 0.0, off], abs=1e-6)
     assert r("heading_tracking", env)[0].item() == pytest.approx(off)  # the body term: 90° off in world 0
+
+
+def test_roll_outward_sq_charges_only_a_lean_away_from_the_commanded_turn():
+    """roll_outward_sq: (roll toward the outside of the turn)², 0 while leaning in; + roll (left side up,
+    leaning right) is the outside of a left turn (turn_angle > 0)."""
+    n = 4
+    a = math.radians(10.0)
+    roll = torch.tensor([a, a, -a, 0.0])
+    rot = torch.zeros(n, 3, 3)
+    rot[:, 0, 0] = 1.0
+    rot[:, 1, 1], rot[:, 1, 2] = torch.cos(roll), -torch.sin(roll)
+    rot[:, 2, 1], rot[:, 2, 2] = torch.sin(roll), torch.cos(roll)
+    env = fake_env(n=n, rot=rot)
+    env.commands.turn_angle = torch.tensor([1.0, -1.0, -1.0, 1.0]) * math.radians(135.0)
+    got = r("roll_outward_sq", env)
+    assert got[0].item() == pytest.approx(a * a, rel=1e-5)  # left turn, leaning right: outward
+    assert got[1].item() == 0.0  # right turn, leaning right: into it
+    assert got[2].item() == pytest.approx(a * a, rel=1e-5)  # right turn, leaning left: outward
+    assert got[3].item() == 0.0  # upright

@@ -176,6 +176,22 @@ def tilt_sq(env) -> torch.Tensor:
 
 
 @register("reward")
+def roll_outward_sq(env) -> torch.Tensor:
+    """max(0, the trunk's roll toward the outside of the commanded turn)² (rad²); 0 while it leans in.
+
+    Not in the paper (ours, session 18; off unless configured). Over 15 turn checkpoints at 4.5 m/s the
+    peak outward roll ranks the push-out (Spearman +0.74; docs/results/turn-grip-session18/), while the
+    best turns lean in; Table II drops the orientation term in the turn section. Roll is the ZYX angle
+    about the body's x axis (+: the left side up, leaning right: the outside of a left turn,
+    `commands.turn_angle` > 0); the side is the commanded turn's, so before a command it is a lean away
+    from the turn to come.
+    """
+    rot = env.state.rot
+    roll = torch.atan2(rot[:, 2, 1], rot[:, 2, 2])
+    return (torch.sign(env.commands.turn_angle) * roll).clamp_min(0.0) ** 2
+
+
+@register("reward")
 def arm_pos_deviation(env) -> torch.Tensor:
     """‖p_t^arm − p_nominal^arm‖² (Tables II/III); identically 0 on the robot without an arm."""
     return joint_pos_deviation(env, joints="arm")
