@@ -108,3 +108,16 @@ def test_turn_path_heading_adds_only_the_path_heading_objective():
     a, b = OmegaConf.to_container(base, resolve=True), OmegaConf.to_container(ph, resolve=True)
     del b["task"]["rewards"]["objective"]["path_heading"]
     assert a == b
+
+
+def test_turn_roll_out_adds_only_the_outward_roll_constraint_in_the_turn_section():
+    """experiment=turn_roll_out is turn_arm_free plus one constraint term, roll_outward_sq with k < 0 in the
+    turn section and 0 in the run section (Table II's orientation term there is unchanged)."""
+    base, ro = compose("experiment=turn_arm_free"), compose("experiment=turn_roll_out")
+    validate_config(ro)
+    term = ro.task.rewards.constraint.roll_out
+    assert term.fn == "roll_outward_sq" and float(term.k.turn) < 0 and float(term.k.run) == 0.0
+    assert ro.task.rewards.constraint.orientation == base.task.rewards.constraint.orientation
+    a, b = OmegaConf.to_container(base, resolve=True), OmegaConf.to_container(ro, resolve=True)
+    del b["task"]["rewards"]["constraint"]["roll_out"]
+    assert a == b
