@@ -10,6 +10,9 @@
 # tail can only do that by taking up the roll. Rescoring the shipped three's 96 turns: 0.5 m less push-out
 # is worth 0.97 / 1.69 / 2.48 % of a rollout's reward at k = −100 / −500 / −1000, against 0.77 % as trained;
 # Table II's own tilt term kept in the turn section (k_ori −100, roll and pitch either way) lowers it to 0.32 %.
+# CPU pilots (session 18; 256 worlds, 65–78 iterations from the shipped policies): the outward roll went
+# (+1.4° WidowX, +0.1° bare at 4.5 m/s), the push-out at 4.5 m/s did not (WidowX 1.93 / 1.77 m over two
+# seeds, bare 1.67 m; controls 1.91 / 1.63); at 3.0 m/s one WidowX seed gained 0.32 m, the other 0.06.
 # k is the knob: task.rewards.constraint.roll_out.k.turn.
 defaults:
   - turn_arm_free
