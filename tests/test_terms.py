@@ -288,3 +288,23 @@ def test_roll_outward_sq_charges_only_a_lean_away_from_the_commanded_turn():
     assert got[1].item() == 0.0  # right turn, leaning right: into it
     assert got[2].item() == pytest.approx(a * a, rel=1e-5)  # right turn, leaning left: outward
     assert got[3].item() == 0.0  # upright
+
+
+def test_off_path_speed_is_the_velocity_off_the_commanded_heading_after_the_turn():
+    """off_path_speed: 0 before the turn; after it, |v − max(v·u, 0)·u| with u the commanded heading."""
+    n = 5
+    env = fake_env(n=n)
+    h = math.radians(135.0)
+    u = torch.tensor([math.cos(h), math.sin(h)])
+    side = torch.tensor([-u[1], u[0]])
+    env.commands.heading[:] = h
+    env.commands.turned[:] = torch.tensor([False, True, True, True, True])
+    v = torch.stack([torch.tensor([4.5, 0.0]), torch.tensor([4.5, 0.0]), 2.0 * u, -2.0 * u, u + 0.5 * side])
+    env.state.base_lin_vel_w[:, :2] = v
+    env.state.base_lin_vel_w[:, 2] = 1.0  # vertical motion does not count
+    got = r("off_path_speed", env)
+    assert got[0].item() == 0.0  # no turn yet
+    assert got[1].item() == pytest.approx(4.5, abs=1e-5)  # the run-up's speed at 135°: all of it off the path
+    assert got[2].item() == pytest.approx(0.0, abs=1e-6)  # along the new heading
+    assert got[3].item() == pytest.approx(2.0, abs=1e-5)  # backward along it: off the path
+    assert got[4].item() == pytest.approx(0.5, abs=1e-5)  # the sideways part only

@@ -121,3 +121,14 @@ def test_turn_roll_out_adds_only_the_outward_roll_constraint_in_the_turn_section
     a, b = OmegaConf.to_container(base, resolve=True), OmegaConf.to_container(ro, resolve=True)
     del b["task"]["rewards"]["constraint"]["roll_out"]
     assert a == b
+
+
+def test_turn_off_path_adds_only_the_off_path_constraint():
+    """experiment=turn_off_path is turn_arm_free plus one constraint term, off_path_speed with k < 0."""
+    base, op = compose("experiment=turn_arm_free"), compose("experiment=turn_off_path")
+    validate_config(op)
+    term = op.task.rewards.constraint.off_path
+    assert term.fn == "off_path_speed" and float(term.k) < 0
+    a, b = OmegaConf.to_container(base, resolve=True), OmegaConf.to_container(op, resolve=True)
+    del b["task"]["rewards"]["constraint"]["off_path"]
+    assert a == b

@@ -229,3 +229,23 @@ def pushout_distance(env) -> torch.Tensor:
     u = torch.stack([torch.cos(c.heading), torch.sin(c.heading)], dim=-1)
     s = (d * u).sum(dim=-1, keepdim=True).clamp_min(0.0)
     return torch.where(c.turned, (d - s * u).norm(dim=-1), torch.zeros_like(d[:, 0]))
+
+
+@register("reward")
+def off_path_speed(env) -> torch.Tensor:
+    """Speed (m/s) at which the base leaves the ideal path after the turn command, 0 before it: the norm of
+    its horizontal velocity less the forward part along the commanded heading (a backward part counts).
+    Summed over a turn it is the path the base runs off the ideal line, so a constraint k < 0 on it
+    charges the push-out as it grows and stops once the base runs along the new heading.
+
+    Not in the paper (ours, session 18; off unless configured). Over 20 turn checkpoints the share of the
+    feet's friction pushing against this velocity ranks the push-out best (Spearman −0.75;
+    docs/results/turn-grip-session18/). Unlike `pushout_distance`, which keeps charging while the base
+    runs parallel to the ideal line, this is 0 on any path along the new heading.
+    """
+    c = env.commands
+    v = env.state.base_lin_vel_w[:, :2]
+    u = torch.stack([torch.cos(c.heading), torch.sin(c.heading)], dim=-1)
+    forward = (v * u).sum(dim=-1, keepdim=True).clamp_min(0.0)
+    return torch.where(c.turned, (v - forward * u).norm(dim=-1), torch.zeros_like(v[:, 0]))
+
