@@ -9,7 +9,9 @@
 # charges the push-out while it grows and stops once the base runs along the new heading (session 16's
 # pushout_distance kept charging the offset afterwards). Rescoring the shipped three's 96 turns at 4.5 m/s:
 # 0.5 m less push-out is worth 1.13 / 1.60 % of a rollout's reward at k = −2 / −5, against 0.77 % as
-# trained (the window's reward 4 / 9 % lower). k is the knob: task.rewards.constraint.off_path.k.
+# trained (the window's reward 4 / 9 % lower). CPU pilot (256 worlds, 72 / 87 iterations from the shipped
+# policies): push-out at 4.5 m/s WidowX 1.98 m, bare 1.78 m, against the control's 1.91 / 1.63: no gain
+# (docs/results/turn-grip-session18/). k is the knob: task.rewards.constraint.off_path.k.
 defaults:
   - turn_arm_free
   - _self_
