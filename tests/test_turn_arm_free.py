@@ -85,50 +85,40 @@ def test_turn_yaw_clipped_fall_adds_only_the_fall_penalties():
 
 
 
+def _one_term_added(experiment: str, group: str, name: str):
+    """Compose ``experiment`` and check it is turn_arm_free plus the one reward term ``group.name``;
+    returns the term."""
+    base, cfg = compose("experiment=turn_arm_free"), compose(f"experiment={experiment}")
+    validate_config(cfg)
+    assert name not in base.task.rewards[group]
+    term = cfg.task.rewards[group][name]
+    a, b = OmegaConf.to_container(base, resolve=True), OmegaConf.to_container(cfg, resolve=True)
+    del b["task"]["rewards"][group][name]
+    assert a == b
+    return term
+
+
 def test_turn_pushout_adds_only_the_pushout_constraint():
     """experiment=turn_pushout is turn_arm_free plus one constraint term, pushout_distance with k < 0."""
-    base, po = compose("experiment=turn_arm_free"), compose("experiment=turn_pushout")
-    validate_config(po)
-    term = po.task.rewards.constraint.pushout
+    term = _one_term_added("turn_pushout", "constraint", "pushout")
     assert term.fn == "pushout_distance" and float(term.k) < 0
-    assert "pushout" not in base.task.rewards.constraint
-    a, b = OmegaConf.to_container(base, resolve=True), OmegaConf.to_container(po, resolve=True)
-    del b["task"]["rewards"]["constraint"]["pushout"]
-    assert a == b
 
 
 def test_turn_path_heading_adds_only_the_path_heading_objective():
     """experiment=turn_path_heading is turn_arm_free plus one objective term, velocity_heading_tracking
-    with k > 0 in both sections; Table II's body heading term is unchanged."""
-    base, ph = compose("experiment=turn_arm_free"), compose("experiment=turn_path_heading")
-    validate_config(ph)
-    term = ph.task.rewards.objective.path_heading
+    with k > 0 in both sections; Table II's body heading term is unchanged (the helper checks the rest)."""
+    term = _one_term_added("turn_path_heading", "objective", "path_heading")
     assert term.fn == "velocity_heading_tracking" and float(term.k.run) > 0 and float(term.k.turn) > 0
-    assert ph.task.rewards.objective.heading == base.task.rewards.objective.heading
-    a, b = OmegaConf.to_container(base, resolve=True), OmegaConf.to_container(ph, resolve=True)
-    del b["task"]["rewards"]["objective"]["path_heading"]
-    assert a == b
 
 
 def test_turn_roll_out_adds_only_the_outward_roll_constraint_in_the_turn_section():
     """experiment=turn_roll_out is turn_arm_free plus one constraint term, roll_outward_sq with k < 0 in the
-    turn section and 0 in the run section (Table II's orientation term there is unchanged)."""
-    base, ro = compose("experiment=turn_arm_free"), compose("experiment=turn_roll_out")
-    validate_config(ro)
-    term = ro.task.rewards.constraint.roll_out
+    turn section and 0 in the run section (Table II's orientation term unchanged: the helper checks it)."""
+    term = _one_term_added("turn_roll_out", "constraint", "roll_out")
     assert term.fn == "roll_outward_sq" and float(term.k.turn) < 0 and float(term.k.run) == 0.0
-    assert ro.task.rewards.constraint.orientation == base.task.rewards.constraint.orientation
-    a, b = OmegaConf.to_container(base, resolve=True), OmegaConf.to_container(ro, resolve=True)
-    del b["task"]["rewards"]["constraint"]["roll_out"]
-    assert a == b
 
 
 def test_turn_off_path_adds_only_the_off_path_constraint():
     """experiment=turn_off_path is turn_arm_free plus one constraint term, off_path_speed with k < 0."""
-    base, op = compose("experiment=turn_arm_free"), compose("experiment=turn_off_path")
-    validate_config(op)
-    term = op.task.rewards.constraint.off_path
+    term = _one_term_added("turn_off_path", "constraint", "off_path")
     assert term.fn == "off_path_speed" and float(term.k) < 0
-    a, b = OmegaConf.to_container(base, resolve=True), OmegaConf.to_container(op, resolve=True)
-    del b["task"]["rewards"]["constraint"]["off_path"]
-    assert a == b
