@@ -35,7 +35,8 @@ the same model, and mj_contactForce gives each contact's force:
 Printed: the table (means over each checkpoint's turns), then each measure's Spearman rank correlation
 with the push-out over the checkpoints (their means against their medians) and over all turns, and per
 robot (``none``, ``widowx``, ``widowx-locked``, ...: from each checkpoint's config) over its turns.
-``--from-json`` pools earlier ``--out`` files instead of measuring.
+``--from-json`` pools earlier ``--out`` files instead of measuring; ``--plot FILE.png`` draws the
+push-out of each checkpoint against its useful share and its peak outward roll, one colour per robot.
 """
 
 from __future__ import annotations
@@ -247,6 +248,34 @@ def correlations(results: list[dict]) -> str:
     return "\n".join(lines)
 
 
+PLOTTED = (("useful", "useful share of the feet's friction (mean)"), ("roll_out_deg", "peak outward roll (°, mean)"))
+
+
+def plot(results: list[dict], path: Path) -> None:
+    """Median push-out of each checkpoint against its mean of each PLOTTED measure, coloured by robot."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    robots = sorted({r.get("robot", "?") for r in results})
+    fig, axes = plt.subplots(1, len(PLOTTED), figsize=(5 * len(PLOTTED), 4), sharey=True)
+    for ax, (key, title) in zip(axes, PLOTTED):
+        for i, robot in enumerate(robots):
+            rs = [r for r in results if r.get("robot", "?") == robot and r["pushout_m"]]
+            ax.scatter([_mean(r[key]) for r in rs], [np.median(r["pushout_m"]) for r in rs], color=f"C{i}", label=robot)
+        ax.set_xlabel(title)
+        ax.grid(alpha=0.3)
+    axes[0].set_ylabel(f"median push-out at {results[0]['speed_mps']:g} m/s (m)")
+    axes[0].legend()
+    fig.suptitle(f"135° turns, {len(results)} checkpoints (scripts/diagnose_turn_grip.py)")
+    fig.tight_layout()
+    path.parent.mkdir(parents=True, exist_ok=True)
+    fig.savefig(path, dpi=120)
+    plt.close(fig)
+    print(f"wrote {path}")
+
+
 def load_json(paths: list[Path]) -> tuple[list[dict], list[str]]:
     """The results and labels of earlier ``--out`` files, in order."""
     results, labels = [], []
@@ -269,6 +298,7 @@ def main(argv=None) -> None:
     ap.add_argument("--speed", type=float, default=4.5)
     ap.add_argument("--repeats", type=int, default=32)
     ap.add_argument("--out", type=Path, help="also write the per-episode rows here (JSON)")
+    ap.add_argument("--plot", type=Path, help="also draw push-out against the useful share and outward roll (PNG)")
     args = ap.parse_args(argv)
     if args.from_json:
         if args.checkpoints:
@@ -276,6 +306,8 @@ def main(argv=None) -> None:
         results, labels = load_json(args.from_json)
         print(table(results, labels))
         print(correlations(results))
+        if args.plot:
+            plot(results, args.plot)
         return
     if not args.checkpoints:
         raise SystemExit("give checkpoints (model_<k>.pt files or run / zoo folders), or --from-json FILE ...")
@@ -292,6 +324,8 @@ def main(argv=None) -> None:
         results.append(measure(p, args.speed, args.repeats))
     print(table(results, labels))
     print(correlations(results))
+    if args.plot:
+        plot(results, args.plot)
     if args.out:
         args.out.parent.mkdir(parents=True, exist_ok=True)
         args.out.write_text(json.dumps({"labels": labels, "results": results}, indent=1))

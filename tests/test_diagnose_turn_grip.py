@@ -151,8 +151,9 @@ def test_from_json_pools_earlier_rows_and_ranks_each_measure_against_the_push_ou
                                              _row("widowx", [1.5, 1.4, 1.3], [0.7, 0.8, 0.9])]}
     (tmp_path / "a.json").write_text(json.dumps(a))
     (tmp_path / "b.json").write_text(json.dumps(b))
-    tg.main(["--from-json", str(tmp_path / "a.json"), str(tmp_path / "b.json")])
+    tg.main(["--from-json", str(tmp_path / "a.json"), str(tmp_path / "b.json"), "--plot", str(tmp_path / "g.png")])
     out = capsys.readouterr().out
+    assert (tmp_path / "g.png").read_bytes()[:8] == b"\x89PNG\r\n\x1a\n" and f"wrote {tmp_path / 'g.png'}" in out
     assert "| n1 | 0/3 | 1.70 |" in out and "| w2 | 0/3 | 1.40 |" in out
     assert "- useful: checkpoints -1.00 (n=3), turns -1.00 (n=9)" in out  # more useful friction: less push-out
     assert "- arm_L_roll: checkpoints +nan (n=2), turns +nan (n=6)" in out  # constant: no rank; the bare row has none
