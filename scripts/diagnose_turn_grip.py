@@ -129,13 +129,17 @@ def wrong_velocity(vel: np.ndarray, heading: float) -> np.ndarray:
     return vel - max(float(vel @ u), 0.0) * u
 
 
+def _body_L(state: dict) -> np.ndarray:
+    """The trunk and legs' share of a state's angular momentum (all of it for the arm-free robot)."""
+    return state["L_total"] - state["L_arm"] if np.isfinite(state["L_arm"]).all() else state["L_total"]
+
+
 def episode_grip(states: list[dict], heading: float, mass: float, mu: float, turn_sign: float = 1.0,
                  g: float = 9.81) -> dict:
     """The module docstring's measures over one episode's ``states`` (the command's first), for a turn to
     the left (``turn_sign`` +1) or right (−1) onto ``heading``."""
     load, grip, useful, feet, other, roll, pitch, at_cone, contacts = [], [], [], [], [], [], [], 0, 0
-    x0, y0 = heading_axes(states[0]["R"])
-    dL = {"arm": [], "body": []}
+    first, dL = states[0], {"arm": [], "body": []}
     for s in states:
         fn = sum(n for _, n, _ in s["feet"])
         ft = sum((f[:2] for f, _, _ in s["feet"]), np.zeros(2))
@@ -151,10 +155,7 @@ def episode_grip(states: list[dict], heading: float, mass: float, mu: float, tur
         r, p = roll_pitch_deg(s["R"])
         roll.append(r); pitch.append(abs(p))
         x, y = heading_axes(s["R"])
-        for part, L, L0 in (("arm", s["L_arm"], states[0]["L_arm"]),
-                            ("body", s["L_total"] - s["L_arm"] if np.isfinite(s["L_arm"]).all() else s["L_total"],
-                             states[0]["L_total"] - states[0]["L_arm"] if np.isfinite(states[0]["L_arm"]).all()
-                             else states[0]["L_total"])):
+        for part, L, L0 in (("arm", s["L_arm"], first["L_arm"]), ("body", _body_L(s), _body_L(first))):
             dL[part].append((float((L - L0) @ x), float((L - L0) @ y)))
     out = {"load": float(np.mean(load)), "grip": float(np.mean(grip)), "useful": float(np.mean(useful)),
            "at_cone": at_cone / contacts if contacts else math.nan, "feet": float(np.mean(feet)),
