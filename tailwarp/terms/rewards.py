@@ -213,6 +213,13 @@ def arm_floor_clearance(env, height_m: float = 0.25) -> torch.Tensor:
     return (height_m - z).clamp_min(0.0).pow(2).sum(dim=1)
 
 
+def _off_heading(x: torch.Tensor, heading: torch.Tensor) -> torch.Tensor:
+    """`[N, 2]` horizontal vectors less their forward part along ``heading`` (a backward part stays): the
+    offset of a point from the half-line along the heading, or a velocity's part off that path."""
+    u = torch.stack([torch.cos(heading), torch.sin(heading)], dim=-1)
+    return x - (x * u).sum(dim=-1, keepdim=True).clamp_min(0.0) * u
+
+
 @register("reward")
 def pushout_distance(env) -> torch.Tensor:
     """Distance (m) of the base from the ideal path after the turn command, 0 before it: the ideal path is
@@ -226,9 +233,7 @@ def pushout_distance(env) -> torch.Tensor:
     """
     c = env.commands
     d = env.state.base_pos_w[:, :2] - c.turn_origin
-    u = torch.stack([torch.cos(c.heading), torch.sin(c.heading)], dim=-1)
-    s = (d * u).sum(dim=-1, keepdim=True).clamp_min(0.0)
-    return torch.where(c.turned, (d - s * u).norm(dim=-1), torch.zeros_like(d[:, 0]))
+    return torch.where(c.turned, _off_heading(d, c.heading).norm(dim=-1), torch.zeros_like(d[:, 0]))
 
 
 @register("reward")
@@ -245,7 +250,5 @@ def off_path_speed(env) -> torch.Tensor:
     """
     c = env.commands
     v = env.state.base_lin_vel_w[:, :2]
-    u = torch.stack([torch.cos(c.heading), torch.sin(c.heading)], dim=-1)
-    forward = (v * u).sum(dim=-1, keepdim=True).clamp_min(0.0)
-    return torch.where(c.turned, (v - forward * u).norm(dim=-1), torch.zeros_like(v[:, 0]))
+    return torch.where(c.turned, _off_heading(v, c.heading).norm(dim=-1), torch.zeros_like(v[:, 0]))
 
