@@ -27,6 +27,7 @@ from tailwarp.robots import build_robot
 from tailwarp.sim import BatchedSim, SimOptions
 from tailwarp.state import RobotState
 from tailwarp.tasks.clearance import GeomExtent
+from tailwarp.tasks.com_motion import ComMotion
 from tailwarp.tasks.commands import Commands
 from tailwarp.tasks.events import ImpulseEvent
 from tailwarp.tasks.feet import FootTimers
@@ -110,6 +111,7 @@ class TailwarpEnv(VecEnv):
         self.commands = Commands(n, dev, task.commands, self.dt, self.generator)
         self.start = StartStates(task.start, self.robot, dev, self.generator)
         self.feet = FootTimers(n, dev, self.dt)
+        self.com = ComMotion(n, dev, self.dt)
         self.sections = Sections(task.sections, self)
         impulse_cfg = (task.get("events") or {}).get("impulse")
         self.events = ImpulseEvent(impulse_cfg, self, self.generator) if impulse_cfg else None
@@ -176,6 +178,7 @@ class TailwarpEnv(VecEnv):
         self.state.update()
         self.episode_length_buf += 1
         self.feet.update(self.state.foot_contact)
+        self.com.update(self.state.com_pos_w, self.state.base_lin_vel_w)
         self.commands.update(self.episode_length_buf, self.state.base_pos_w[:, :2])
 
         bad = self.sim.bad_worlds()
@@ -218,6 +221,7 @@ class TailwarpEnv(VecEnv):
         self.q_des.copy_(torch.where(mask[:, None], nominal, self.q_des))
         self.q_des_prev.copy_(torch.where(mask[:, None], nominal, self.q_des_prev))
         self.feet.reset(mask)
+        self.com.reset(mask)
         self.sections.reset(mask)
         self.commands.resample(mask, yaw)
         if self.events is not None:

@@ -6,8 +6,8 @@ Frames (documented once here, used everywhere):
 - `base_ang_vel_b` is the free joint's angular velocity, which MuJoCo stores in the body frame.
 - `body_x_w`, `body_z_w`: the trunk's x and z axes expressed in the world frame (the paper's φ_x, φ_z).
 - `joint_pos`, `joint_vel`, `torque`: actuated joints in actuator order (legs then arm).
-- `foot_pos_w`, `foot_contact`, `nonfoot_contact`: from the last physics substep's kinematics and
-  collision (one substep before the end of the control step; MuJoCo computes them before integrating).
+- `foot_pos_w`, `foot_contact`, `nonfoot_contact`, `com_pos_w` (the whole robot's centre of mass, MuJoCo's
+  `subtree_com` of the trunk): from the last physics substep's kinematics and collision (one substep before the end of the control step; MuJoCo computes them before integrating).
 """
 
 from __future__ import annotations
@@ -32,6 +32,7 @@ class RobotState:
         foot_of_geom[self.foot_geom_ids] = torch.arange(4, device=device)
         self._foot_of_geom = foot_of_geom
         self._floor = int(robot.floor_geom_id)
+        self._trunk = int(robot.trunk_body_id)
         self._derive = derive_state  # compile() swaps in the fused version
         self.update()
 
@@ -51,6 +52,7 @@ class RobotState:
         self.base_lin_vel_w = qvel[:, 0:3]
         self.base_ang_vel_b = qvel[:, 3:6]
         self.torque = sim.actuator_force
+        self.com_pos_w = sim.subtree_com[:, self._trunk]
 
     def compile(self) -> None:
         """Fuse `derive_state` with torch.compile (fewer kernels per update; compiles on first call)."""

@@ -308,3 +308,49 @@ def test_off_path_speed_is_the_velocity_off_the_commanded_heading_after_the_turn
     assert got[2].item() == pytest.approx(0.0, abs=1e-6)  # along the new heading
     assert got[3].item() == pytest.approx(2.0, abs=1e-5)  # backward along it: off the path
     assert got[4].item() == pytest.approx(0.5, abs=1e-5)  # the sideways part only
+
+
+def test_off_path_braking_pays_the_centre_of_mass_deceleration_against_its_off_path_velocity():
+    """off_path_braking: (clip(−a·ŵ / (μg), 0, 1))², ŵ the direction of the centre of mass's velocity off
+    the commanded heading; 0 before the turn, while no acceleration is measured, or with no off-path speed."""
+    from types import SimpleNamespace
+
+    n = 7
+    env = fake_env(n=n)
+    env.cfg = OmegaConf.create({"sim": {"floor_friction": 0.8}})
+    mu_g = 0.8 * 9.81
+    h = math.radians(135.0)
+    u = torch.tensor([math.cos(h), math.sin(h)])
+    env.commands.heading[:] = h
+    env.commands.turned[:] = torch.tensor([False, True, True, True, True, True, True])
+    run_up = torch.tensor([4.5, 0.0, 0.0])  # at 135°: all of it off the path
+    vel = run_up.expand(n, 3).clone()
+    vel[5, :2] = 2.0 * u  # along the new heading: nothing to brake
+    acc = torch.zeros(n, 3)
+    acc[0, 0] = acc[1, 0] = -0.5 * mu_g       # braking at half the cone
+    acc[2, 0] = -2.0 * mu_g                   # beyond the cone (a contact impact): capped at 1
+    acc[3, 0] = +0.5 * mu_g                   # speeding up the wrong way: 0, never negative
+    acc[4, :2] = 0.5 * mu_g * torch.tensor([0.0, 1.0])  # sideways to the off-path velocity: 0
+    acc[4, 2] = 9.0                           # vertical acceleration does not count
+    acc[5, 0] = acc[6, 0] = -0.5 * mu_g
+    env.com = SimpleNamespace(vel_w=vel, acc_w=acc, valid=torch.tensor([True] * 6 + [False]))
+    got = r("off_path_braking", env)
+    assert got.tolist() == pytest.approx([0.0, 0.25, 1.0, 0.0, 0.0, 0.0, 0.0], abs=1e-6)
+    assert r("off_path_braking", env, power=1.0)[1].item() == pytest.approx(0.5, abs=1e-6)
+    assert r("off_path_braking", env, mu=0.4)[1].item() == pytest.approx(1.0, abs=1e-6)  # μ from the config unless given
+
+
+def test_off_path_braking_window_pays_only_that_long_after_the_command():
+    from types import SimpleNamespace
+
+    env = fake_env(n=3)
+    env.cfg = OmegaConf.create({"sim": {"floor_friction": 0.8}})
+    env.dt = 0.02
+    env.commands.heading[:] = math.radians(90.0)
+    env.commands.turned[:] = True
+    env.commands.turn_step = torch.tensor([10, 10, 10])
+    env.episode_length_buf = torch.tensor([10, 39, 40])  # 0, 0.58 and 0.60 s after the command
+    vel, acc = torch.tensor([[4.5, 0.0, 0.0]]).expand(3, 3), torch.tensor([[-0.8 * 9.81, 0.0, 0.0]]).expand(3, 3)
+    env.com = SimpleNamespace(vel_w=vel, acc_w=acc, valid=torch.ones(3, dtype=torch.bool))
+    assert r("off_path_braking", env, window_s=0.6).tolist() == pytest.approx([1.0, 1.0, 0.0])
+    assert r("off_path_braking", env).tolist() == pytest.approx([1.0, 1.0, 1.0])

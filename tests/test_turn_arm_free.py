@@ -122,3 +122,10 @@ def test_turn_off_path_adds_only_the_off_path_constraint():
     """experiment=turn_off_path is turn_arm_free plus one constraint term, off_path_speed with k < 0."""
     term = _one_term_added("turn_off_path", "constraint", "off_path")
     assert term.fn == "off_path_speed" and float(term.k) < 0
+
+
+def test_turn_braking_adds_only_the_off_path_braking_objective():
+    """experiment=turn_braking is turn_arm_free plus one objective term, off_path_braking with k > 0 and a
+    window after the command."""
+    term = _one_term_added("turn_braking", "objective", "braking")
+    assert term.fn == "off_path_braking" and float(term.k) > 0 and float(term.params.window_s) > 0

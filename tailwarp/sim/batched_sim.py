@@ -97,6 +97,7 @@ class BatchedSim:
         self.xpos = wp.to_torch(d.xpos)
         self.geom_xpos = wp.to_torch(d.geom_xpos)
         self.geom_xmat = wp.to_torch(d.geom_xmat)
+        self.subtree_com = wp.to_torch(d.subtree_com)
         self.time = wp.to_torch(d.time)
         self.qacc_warmstart = wp.to_torch(d.qacc_warmstart)
         self.overflow = wp.to_torch(d.overflow)

@@ -252,3 +252,33 @@ def off_path_speed(env) -> torch.Tensor:
     v = env.state.base_lin_vel_w[:, :2]
     return torch.where(c.turned, _off_heading(v, c.heading).norm(dim=-1), torch.zeros_like(v[:, 0]))
 
+
+
+@register("reward")
+def off_path_braking(env, mu: float | None = None, g: float = 9.81, min_speed_mps: float = 0.05, power: float = 2.0,
+                     window_s: float | None = None) -> torch.Tensor:
+    """(clip(a_brake / (μ·g), 0, 1))^power after the turn command, 0 before it: a_brake the centre of
+    mass's deceleration (m/s², `env.com`) against its velocity off the ideal path (`off_path_speed`'s
+    velocity, taken from the centre of mass), so 1 while the floor's whole friction cone brakes that
+    velocity; μ is `sim.floor_friction` unless given. 0 while the off-path speed is below `min_speed_mps` (no direction to brake) and for the
+    first two steps after a reset (no acceleration measured yet).
+
+    Not in the paper (ours, session 19; off unless configured). An objective term (k > 0). Over 22 turn
+    checkpoints the share of the feet's friction that pushes against this velocity (`useful`, 0.43–0.52 of
+    μF_n) ranks the push-out best (Spearman −0.76; docs/results/turn-grip-session18/): the robots brake
+    the wrong way gently, well inside the cone. Summed over a turn the plain deceleration (power 1) is the
+    off-path speed removed, the same for any braking rate; `power` 2 pays braking at the cone's edge over
+    the same braking spread thin. The centre of mass, not the trunk: the arm's swing cannot pay it.
+    `window_s` pays only that long after the command (null: to the episode's end): a turn that brakes
+    for longer then cannot collect more (rescored, docs/results/turn-braking-session19/).
+    """
+    mu = float(env.cfg.sim.floor_friction) if mu is None else float(mu)
+    c = env.commands
+    w = _off_heading(env.com.vel_w[:, :2], c.heading)
+    speed = w.norm(dim=-1)
+    decel = -(env.com.acc_w[:, :2] * w).sum(dim=-1) / speed.clamp_min(1e-6)
+    value = (decel / (mu * g)).clamp(0.0, 1.0) ** power
+    on = c.turned & env.com.valid & (speed > min_speed_mps)
+    if window_s is not None:
+        on = on & (env.episode_length_buf - c.turn_step < round(float(window_s) / env.dt))  # control steps
+    return torch.where(on, value, torch.zeros_like(value))
