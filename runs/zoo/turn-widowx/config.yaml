@@ -2,12 +2,15 @@ mode: train
 device: cuda
 num_envs: 8192
 max_iterations: 3000
-time_budget_s: 395.0
+time_budget_s: 450.0
+time_deadline_unix: 1797266965.0
 env_compile: true
+arm_std_max: null
 spread_episode_starts: true
-seed: 0
+seed: 1
 run_root: /work/main/runs_armfree
 init_from: null
+init_curriculum: checkpoint
 resume: true
 checkpoint: null
 out: null
