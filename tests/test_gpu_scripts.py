@@ -196,3 +196,21 @@ def test_pack_runs_brings_the_other_checkpoints_as_policies_within_the_size_limi
                           "--policies"], check=True, capture_output=True, text=True, env={**os.environ, "MAX_MB": "0.33"})
     with tarfile.open(tmp_path / "out2" / "run-balance-widowx-stage1.tgz") as tar:
         assert {n.rsplit("/", 1)[1] for n in tar.getnames() if "/policies/model_" in n} == {"model_4.pt"}
+
+
+def test_train_round_shares_the_64_mib_trip_back_between_its_packs(tmp_path):
+    """Each pack's policies fill it up to an equal share of 60 MB (at most 15): six packs of ~13 MB were
+    76 MB in session 19, over the 64 MiB that $OUT brings back, and one pack stayed on the machine."""
+    env = _round_env(tmp_path)
+    for robot in ("none", "widowx"):
+        for task in ("turn", "balance", "aerial"):
+            _fake_run(tmp_path / "runs", task, robot, 2)
+    res = subprocess.run(["bash", str(REPO / "scripts/gpu/train_round.sh")], cwd=REPO, env=env, capture_output=True, text=True)
+    assert res.returncode == 0, res.stderr
+    assert "[round] packing 6 run folders, each pack up to 10.0 MB" in res.stdout
+    few = tmp_path / "few"
+    few.mkdir()
+    env2 = {**_round_env(few)}
+    _fake_run(few / "runs", "turn", "none", 2)
+    res = subprocess.run(["bash", str(REPO / "scripts/gpu/train_round.sh")], cwd=REPO, env=env2, capture_output=True, text=True)
+    assert "[round] packing 1 run folders, each pack up to 15.0 MB" in res.stdout, res.stdout

@@ -98,6 +98,10 @@ for f in "$OUT"/logs/*.log; do echo "== $f"; tail -n 4 "$f"; done
 # up to 15 MB a pack: pack_runs.py --policies); with more, packs are bundled three to a tar and must stay small.
 nruns=$(find "$RUN_ROOT" "${roots[@]}" -path '*/stage*/*/manifest.json' 2>/dev/null | sort -u | wc -l)
 policies=(); [ "$nruns" -le 7 ] && policies=(--policies)
+# $OUT brings back 64 MiB together: the policies fill each pack up to an equal share of 60 MB, at most 15
+# (session 19: six packs of ~13 MB were 76 MB, and one was left behind)
+export MAX_MB=${MAX_MB:-$(python -c "import sys; print(round(min(15.0, 60.0 / max(1, int(sys.argv[1]))), 1))" "$nruns")}
+echo "[round] packing $nruns run folders, each pack up to $MAX_MB MB"
 python scripts/gpu/pack_runs.py "$RUN_ROOT" "$OUT" "${policies[@]}"
 for root in "${roots[@]}"; do
   [ "$root" = "$RUN_ROOT" ] || python scripts/gpu/pack_runs.py "$root" "$OUT" --tag "$(basename "$root")" "${policies[@]}"
