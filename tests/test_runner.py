@@ -484,12 +484,13 @@ def test_a_stop_signal_pauses_at_the_end_of_the_iteration_and_resume_finishes(tm
 def test_a_second_stop_signal_aborts_at_once_and_marks_the_run_interrupted(tmp_path):
     import signal
 
+    before = signal.getsignal(signal.SIGINT)  # default_int_handler, or SIG_IGN where the tests run in the background
     with pytest.raises(KeyboardInterrupt, match="second stop signal"):
         _train(tmp_path, "max_iterations=5", env_factory=_signalling_env({11: [signal.SIGINT], 12: [signal.SIGINT]}))
     (run,) = (tmp_path / "turn" / "widowx" / "stage1").iterdir()
     m = _manifest(run)
     assert m["status"] == "interrupted" and "second stop signal (SIGINT)" in m["error"]
-    assert signal.getsignal(signal.SIGINT) is signal.default_int_handler
+    assert signal.getsignal(signal.SIGINT) is before  # the caller's handler again
 
 
 def test_logger_without_per_step_sync_keeps_rsl_rls_episode_buffers():
