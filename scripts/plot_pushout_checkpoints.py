@@ -46,7 +46,9 @@ def plot(data: dict, patterns: list[str], labels: list[str], out: Path) -> None:
     import matplotlib.pyplot as plt
 
     speeds = sorted(data)
-    fig, axes = plt.subplots(1, len(speeds), figsize=(4.2 * len(speeds), 4.0), squeeze=False)
+    wide = len(labels) > 3  # more groups than fit side by side: wider panels, slanted labels
+    fig, axes = plt.subplots(1, len(speeds), figsize=((4.2 + 0.55 * max(0, len(labels) - 3)) * len(speeds), 4.0 + 0.8 * wide),
+                             squeeze=False)
     for ax, speed in zip(axes[0], speeds):
         for i, (pattern, label) in enumerate(zip(patterns, labels)):
             ckpts = [(n, np.asarray(p)) for n, p in data[speed].get(pattern, []) if len(p)]
@@ -62,7 +64,7 @@ def plot(data: dict, patterns: list[str], labels: list[str], out: Path) -> None:
             for (what, v), style in zip(PAPER_4_5.items(), ("--", ":")):
                 ax.axhline(v, color="gray", ls=style, lw=1, label=f"paper, {what}")
             ax.legend(fontsize=8, loc="upper left")
-        ax.set_xticks(range(len(labels)), labels, fontsize=9)
+        ax.set_xticks(range(len(labels)), labels, fontsize=9, rotation=30 if wide else 0, ha="right" if wide else "center")
         ax.set_title(f"{speed:g} m/s commanded")
         ax.set_ylabel("push-out (m)")
         ax.grid(axis="y", alpha=0.3)
