@@ -37,6 +37,13 @@ with the push-out over the checkpoints (their means against their medians) and o
 robot (``none``, ``widowx``, ``widowx-locked``, ...: from each checkpoint's config) over its turns.
 ``--from-json`` pools earlier ``--out`` files instead of measuring; ``--plot FILE.png`` draws the
 push-out of each checkpoint against its useful share and its peak outward roll, one colour per robot.
+
+When in the turn is the grip lost? ``--profile FILE.png`` (and a table) follows, per robot, two things
+control step by control step from the command, averaged over the turns still before their push-out's
+moment: the feet's horizontal force against the wrong velocity as a fraction of μ m g (``brake``: the
+deceleration of that velocity the floor gives, 1 at the cone's edge with the weight on the feet) and the
+number of feet on the floor. Each episode's steps are kept in the ``--out`` file (``brake_profile``,
+``feet_profile``; files written before session 19 have none and are left out of the profile).
 """
 
 from __future__ import annotations
@@ -62,6 +69,7 @@ from tailwarp.runs import load_policy_checkpoint  # noqa: E402
 AT_CONE = 0.95  # a contact at ≥ this fraction of μ F_n counts as at the cone's edge
 KEYS = ("load", "grip", "useful", "at_cone", "feet", "other_force", "roll_deg", "roll_out_deg", "pitch_deg",
         "arm_L_roll", "arm_L_pitch", "body_L_roll", "body_L_pitch")
+PROFILES = ("brake_profile", "feet_profile")  # per control step from the command (--profile)
 
 
 class GripProbe:
@@ -139,6 +147,7 @@ def episode_grip(states: list[dict], heading: float, mass: float, mu: float, tur
     """The module docstring's measures over one episode's ``states`` (the command's first), for a turn to
     the left (``turn_sign`` +1) or right (−1) onto ``heading``."""
     load, grip, useful, feet, other, roll, pitch, at_cone, contacts = [], [], [], [], [], [], [], 0, 0
+    brake = []
     first, dL = states[0], {"arm": [], "body": []}
     for s in states:
         fn = sum(n for _, n, _ in s["feet"])
@@ -148,6 +157,7 @@ def episode_grip(states: list[dict], heading: float, mass: float, mu: float, tur
         w = wrong_velocity(s["vel"], heading)
         wn = float(np.linalg.norm(w))
         useful.append(float(-ft @ w) / wn / (mu * fn) if fn > 0 and wn > 1e-6 else 0.0)
+        brake.append(float(-ft @ w) / wn / (mu * mass * g) if wn > 1e-6 else 0.0)
         feet.append(len(s["feet"]))
         other.append(s["other_n"] / (s["other_n"] + fn) if s["other_n"] + fn > 0 else 0.0)
         at_cone += sum(1 for _, n, t in s["feet"] if n > 0 and t >= AT_CONE * mu * n)
@@ -161,7 +171,8 @@ def episode_grip(states: list[dict], heading: float, mass: float, mu: float, tur
            "at_cone": at_cone / contacts if contacts else math.nan, "feet": float(np.mean(feet)),
            "other_force": float(np.mean(other)), "roll_deg": float(np.abs(roll).max()),
            # + roll lowers the trunk's right side: the outside of a left turn
-           "roll_out_deg": float(max(turn_sign * r for r in roll)), "pitch_deg": float(max(pitch))}
+           "roll_out_deg": float(max(turn_sign * r for r in roll)), "pitch_deg": float(max(pitch)),
+           "brake_profile": brake, "feet_profile": feet}
     for part in ("arm", "body"):
         a = np.abs(np.array(dL[part]))
         out[f"{part}_L_roll"], out[f"{part}_L_pitch"] = float(a[:, 0].max()), float(a[:, 1].max())
@@ -195,8 +206,8 @@ def measure(path: Path, speed: float, repeats: int) -> dict:
             rows.append(episode_grip(states, tr.heading_after_rad, probe.mass, probe.mu, sign))
         robot = str(cfg.robot.name) + ("-locked" if cfg.robot.get("arm_locked", False) else "")
         return {"checkpoint": str(path), "robot": robot, "speed_mps": speed, "episodes": len(traces), "falls": len(traces) - len(ok),
-                "pushout_m": [traces[i].metrics()["pushout_max_m"] for i in ok],
-                **{k: [r[k] for r in rows] for k in KEYS}}
+                "pushout_m": [traces[i].metrics()["pushout_max_m"] for i in ok], "step_s": env.dt,
+                **{k: [r[k] for r in rows] for k in KEYS + PROFILES}}
     finally:
         env.close()
 
@@ -277,6 +288,89 @@ def plot(results: list[dict], path: Path) -> None:
     print(f"wrote {path}")
 
 
+def profiles(results: list[dict]) -> dict:
+    """Per robot: the control step (s) and, per step from the command, the mean ``brake`` and feet on the
+    floor over the turns that reach it, and how many do. Results without profiles are left out."""
+    out = {}
+    for robot in sorted({r.get("robot", "?") for r in results}):
+        rs = [r for r in results if r.get("robot", "?") == robot and r.get("brake_profile")]
+        if not rs:
+            continue
+        steps = {float(r["step_s"]) for r in rs}
+        if len(steps) > 1:
+            raise SystemExit(f"--profile: {robot}'s checkpoints have different control steps {sorted(steps)}")
+        episodes = [(np.asarray(b, float), np.asarray(f, float)) for r in rs
+                    for b, f in zip(r["brake_profile"], r["feet_profile"])]
+        n = max(len(b) for b, _ in episodes)
+        count = np.zeros(n)
+        sums = np.zeros((2, n))
+        for b, f in episodes:
+            count[: len(b)] += 1
+            sums[0, : len(b)] += b
+            sums[1, : len(f)] += f
+        out[robot] = {"step_s": steps.pop(), "brake": sums[0] / count, "feet": sums[1] / count, "turns": count}
+    return out
+
+
+def profile_table(prof: dict, every_s: float = 0.04, until_s: float = 0.6) -> str:
+    """The profiles at every ``every_s`` up to ``until_s`` after the command: brake / feet (turns)."""
+    robots = list(prof)
+    lines = ["When the grip is lost: the feet's force against the wrong velocity / (μ m g), and feet on the floor, "
+             "by time from the command (mean over the turns not yet at their push-out's moment; their number):",
+             "| t (s) | " + " | ".join(robots) + " |", "|---|" + "---|" * len(robots)]
+    t = 0.0
+    while t <= until_s + 1e-9:
+        cells = []
+        for robot in robots:
+            p = prof[robot]
+            k = round(t / p["step_s"])
+            cells.append(f"{p['brake'][k]:.2f} / {p['feet'][k]:.1f} ({int(p['turns'][k])})" if k < len(p["turns"]) else "–")
+        lines.append(f"| {t:.2f} | " + " | ".join(cells) + " |")
+        t += every_s
+    return "\n".join(lines)
+
+
+def plot_profile(prof: dict, path: Path) -> None:
+    """``brake`` and feet on the floor against the time from the command, one line per robot."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    fig, axes = plt.subplots(1, 2, figsize=(10, 3.8), sharex=True)
+    for i, (robot, p) in enumerate(prof.items()):
+        keep = p["turns"] >= max(3, 0.2 * p["turns"][0])  # drop the tail few turns reach
+        t = p["step_s"] * np.arange(len(p["turns"]))[keep]
+        axes[0].plot(t, p["brake"][keep], color=f"C{i}", label=f"{robot} ({int(p['turns'][0])} turns)")
+        axes[1].plot(t, p["feet"][keep], color=f"C{i}")
+    axes[0].axhline(1.0, color="k", ls=":", lw=1)
+    axes[0].set_ylabel("force against the wrong velocity / (μ m g)")
+    axes[1].set_ylabel("feet on the floor")
+    for ax in axes:
+        ax.set_xlabel("time from the command (s)")
+        ax.grid(alpha=0.3)
+    axes[0].legend()
+    fig.suptitle("When in the 135° turn the feet brake the wrong velocity (scripts/diagnose_turn_grip.py --profile)")
+    fig.tight_layout()
+    path.parent.mkdir(parents=True, exist_ok=True)
+    fig.savefig(path, dpi=120)
+    plt.close(fig)
+    print(f"wrote {path}")
+
+
+def report(results: list[dict], labels: list[str], args) -> None:
+    print(table(results, labels))
+    print(correlations(results))
+    if args.plot:
+        plot(results, args.plot)
+    if args.profile:
+        prof = profiles(results)
+        if not prof:
+            raise SystemExit("--profile: none of these results has per-step profiles (measured before session 19)")
+        print(profile_table(prof))
+        plot_profile(prof, args.profile)
+
+
 def load_json(paths: list[Path]) -> tuple[list[dict], list[str]]:
     """The results and labels of earlier ``--out`` files, in order."""
     results, labels = [], []
@@ -300,15 +394,13 @@ def main(argv=None) -> None:
     ap.add_argument("--repeats", type=int, default=32)
     ap.add_argument("--out", type=Path, help="also write the per-episode rows here (JSON)")
     ap.add_argument("--plot", type=Path, help="also draw push-out against the useful share and outward roll (PNG)")
+    ap.add_argument("--profile", type=Path, help="also draw (and tabulate) the braking force and feet down over time (PNG)")
     args = ap.parse_args(argv)
     if args.from_json:
         if args.checkpoints:
             raise SystemExit("--from-json pools earlier measurements; give no checkpoints with it")
         results, labels = load_json(args.from_json)
-        print(table(results, labels))
-        print(correlations(results))
-        if args.plot:
-            plot(results, args.plot)
+        report(results, labels, args)
         return
     if not args.checkpoints:
         raise SystemExit("give checkpoints (model_<k>.pt files or run / zoo folders), or --from-json FILE ...")
@@ -323,14 +415,11 @@ def main(argv=None) -> None:
     for p, label in zip(args.checkpoints, labels):
         print(f"[grip] {label}: {args.repeats} turns of 135° at {args.speed:g} m/s ...", flush=True)
         results.append(measure(p, args.speed, args.repeats))
-    print(table(results, labels))
-    print(correlations(results))
-    if args.plot:
-        plot(results, args.plot)
-    if args.out:
+    if args.out:  # first: what was measured is kept whatever the report does
         args.out.parent.mkdir(parents=True, exist_ok=True)
         args.out.write_text(json.dumps({"labels": labels, "results": results}, indent=1))
         print(f"wrote {args.out}")
+    report(results, labels, args)
 
 
 if __name__ == "__main__":

@@ -32,6 +32,8 @@ commands=(
   "$E task=turn stage=2 checkpoint=[$Z/turn-none,$Z/turn-widowx] +eval.turn.repeats=8 +eval.turn.speeds_mps=$T2 +eval.turn.turn_angle_deg=45 out=$C/turn_45deg"
   "$E task=turn stage=2 checkpoint=[$Z/turn-none,$Z/turn-widowx] +eval.turn.repeats=8 +eval.turn.speeds_mps=$T2 +eval.turn.turn_angle_deg=90 out=$C/turn_90deg"
   "$E task=turn stage=2 checkpoint=[$Z/turn-none,$Z/turn-widowx,$Z/turn-widowx-locked] +eval.turn.repeats=32 +eval.turn.speeds_mps=[2.5,3.0,3.5,4.5] out=$C/turn_32"
+  # the same with each world's command time spread over 0.4 s (64 turns over all gait phases; at a fixed time the 32 above are in phase)
+  "$E task=turn stage=2 checkpoint=[$Z/turn-none,$Z/turn-widowx,$Z/turn-widowx-locked] +eval.turn.repeats=64 +eval.turn.speeds_mps=[3.0,4.5] +eval.turn.command_spread_s=0.4 out=$C/turn_64_spread"
   # the arm's motion or its mass? The arm held at its nominal pose, the legs the policy's (eval.hold_arm)
   "$E task=aerial checkpoint=[$Z/aerial-widowx,$Z/aerial-viperx] +eval.hold_arm=true out=$C/aerial_held_arm"
   "$E task=balance checkpoint=$Z/balance-widowx +eval.hold_arm=true out=$C/balance_held_arm"
@@ -70,9 +72,11 @@ done
 if [ "$status" -eq 0 ]; then
   "$PY" scripts/plot_results.py --compare "$C" --out "$FIGURE" || status=1  # docs/figures/results-vs-paper.png from the comparisons
   # the arm's push-out difference beyond episode noise (bootstrap interval), from the 32-episode turns
-  [ "$status" -eq 0 ] && { "$PY" scripts/compare_pushout.py "$C/turn_32" --out "$C/turn_32/pushout_stats.md" > /dev/null || status=1; }
-  # the arm's motion against the same robot trained with its arm locked (robot.arm_locked=true)
-  [ "$status" -eq 0 ] && { "$PY" scripts/compare_pushout.py "$C/turn_32" --a widowx-locked --b widowx --out "$C/turn_32/pushout_stats_locked.md" > /dev/null || status=1; }
+  for d in turn_32 turn_64_spread; do
+    [ "$status" -eq 0 ] && { "$PY" scripts/compare_pushout.py "$C/$d" --out "$C/$d/pushout_stats.md" > /dev/null || status=1; }
+    # the arm's motion against the same robot trained with its arm locked (robot.arm_locked=true)
+    [ "$status" -eq 0 ] && { "$PY" scripts/compare_pushout.py "$C/$d" --a widowx-locked --b widowx --out "$C/$d/pushout_stats_locked.md" > /dev/null || status=1; }
+  done
   [ "$status" -eq 0 ] && echo "[eval_zoo] done: $Z/*/eval, $C/*, $FIGURE"
 fi
 exit "$status"

@@ -168,3 +168,33 @@ def test_from_json_pools_earlier_rows_and_ranks_each_measure_against_the_push_ou
         tg.main(["--from-json", str(tmp_path / "bad.json")])
     with pytest.raises(SystemExit, match="give checkpoints"):
         tg.main([])
+
+
+def test_profile_follows_the_braking_force_and_the_feet_step_by_step(tmp_path, capsys):
+    """episode_grip keeps each step's force against the wrong velocity / (μ m g) and its feet; profiles
+    averages them per robot over the turns that reach each step; --profile tabulates and draws them and
+    refuses results measured without profiles."""
+    import json
+
+    mass, mu, g = 10.0, 0.8, 9.81
+    wrong = {"other_n": 0.0, "R": np.eye(3), "vel": np.array([2.0, 0.0]), "L_total": np.zeros(3), "L_arm": np.zeros(3)}
+    push = lambda fx, n_feet: dict(wrong, feet=[(np.array([fx / n_feet, 0.0, mass * g / n_feet]), mass * g / n_feet, 0.0)] * n_feet)  # noqa: E731
+    air = dict(wrong, feet=[])
+    row = tg.episode_grip([air, push(-0.5 * mu * mass * g, 2), push(-mu * mass * g, 1)], heading=math.pi / 2, mass=mass, mu=mu)
+    assert row["brake_profile"] == pytest.approx([0.0, 0.5, 1.0]) and row["feet_profile"] == [0, 2, 1]
+    short = tg.episode_grip([push(-0.2 * mu * mass * g, 4)], heading=math.pi / 2, mass=mass, mu=mu)
+    base = _row("widowx", [1.8, 1.9], [0.5, 0.5])
+    base.update(step_s=0.02, brake_profile=[row["brake_profile"], short["brake_profile"]],
+                feet_profile=[row["feet_profile"], short["feet_profile"]])
+    prof = tg.profiles([base, _row("none", [1.7], [0.5])])  # the bare row has no profiles: left out
+    assert list(prof) == ["widowx"]
+    p = prof["widowx"]
+    assert p["turns"].tolist() == [2, 1, 1] and p["brake"] == pytest.approx([0.1, 0.5, 1.0]) and p["feet"] == pytest.approx([2.0, 2.0, 1.0])
+    (tmp_path / "a.json").write_text(json.dumps({"labels": ["w"], "results": [base]}))
+    tg.main(["--from-json", str(tmp_path / "a.json"), "--profile", str(tmp_path / "p.png")])
+    out = capsys.readouterr().out
+    assert "| 0.00 | 0.10 / 2.0 (2) |" in out and "| 0.04 | 1.00 / 1.0 (1) |" in out and "| 0.08 | – |" in out
+    assert (tmp_path / "p.png").read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+    (tmp_path / "old.json").write_text(json.dumps({"labels": ["n"], "results": [_row("none", [1.7], [0.5])]}))
+    with pytest.raises(SystemExit, match="none of these results has per-step profiles"):
+        tg.main(["--from-json", str(tmp_path / "old.json"), "--profile", str(tmp_path / "q.png")])

@@ -367,3 +367,35 @@ def test_labels_tell_checkpoints_of_one_robot_apart():
                                                      "widowx:runs_b/turn/widowx/stage2/R/model_2022"]
     # the same file twice: numbered, every one of them
     assert _labels(["widowx"] * 3, [a, a, c]) == ["widowx:R/model_2022#1", "widowx:R/model_2022#2", "widowx:R/model_1900"]
+
+
+def test_turn_command_spread_draws_each_worlds_command_time_the_same_for_every_run():
+    """eval.turn.command_spread_s: each world's command at command_time_s + U(0, spread), rounded to a
+    control step, from spread_seed; 0 keeps them all at command_time_s; a negative spread is refused."""
+    from types import SimpleNamespace
+
+    from tailwarp.eval.protocols import TurnSettings, command_steps
+
+    env = SimpleNamespace(dt=0.02)
+    assert command_steps(env, TurnSettings(), range(5)).tolist() == [150] * 5
+    spread = TurnSettings(command_spread_s=0.4)
+    a = command_steps(env, spread, range(64))
+    assert a.min() >= 150 and a.max() <= 170 and len(set(a.tolist())) > 10  # spread over a stride, not one phase
+    assert a.tolist() == command_steps(env, spread, range(64)).tolist()  # seeded
+    assert a.tolist() != command_steps(env, TurnSettings(command_spread_s=0.4, spread_seed=1), range(64)).tolist()
+    two_speeds = command_steps(env, spread, [k for _ in range(2) for k in range(32)])  # worlds = (speed, repeat)
+    assert two_speeds[:32].tolist() == two_speeds[32:].tolist() == a[:32].tolist()  # repeat k: one time at every speed
+    with pytest.raises(ValueError, match="command_spread_s must be >= 0"):
+        command_steps(env, TurnSettings(command_spread_s=-0.1), range(2))
+
+
+def test_mode_eval_turn_with_a_command_spread_runs_and_records_the_spread(tmp_path, compose_cfg):
+    from tailwarp.eval import run_eval
+
+    cfg = compose_cfg("task=turn", "robot=none", "device=cpu", "mode=eval", f"out={tmp_path / 'eval'}")
+    cfg.checkpoint = str(fresh_checkpoint(cfg, tmp_path / "run" / "model_0.pt"))
+    out = run_eval(cfg, {"turn": {"speeds_mps": [3.0], "repeats": 4, "command_time_s": 0.4, "after_s": 1.0,
+                                 "command_spread_s": 0.3}})
+    m = json.loads((out / "metrics.json").read_text())
+    assert m["repeats"]["3.0"]["episodes"] == 4
+    assert '"command_spread_s": 0.3' in (out / "results.md").read_text()

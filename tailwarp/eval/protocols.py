@@ -42,6 +42,14 @@ class TurnSettings:
     command_time_s: float = 3.0
     after_s: float = 3.0
     repeats: int = 1  # episodes per speed, each its own world (own start-state noise); >1 adds `repeats` to metrics.json
+    # Each world's command comes at command_time_s + U(0, command_spread_s), one draw per repeat from a
+    # generator seeded with spread_seed (repeat k: the same time at every speed and for every checkpoint),
+    # rounded to a control step. 0: all at
+    # command_time_s. Why: every world runs up from the same standstill, so at a fixed time their gaits are
+    # in phase (session 19: all 32 turns of each shipped policy have no foot down 0.08-0.16 s after the
+    # command) and the repeats sample one gait phase; a spread of a stride or more samples them all.
+    command_spread_s: float = 0.0
+    spread_seed: int = 0
 
 
 @dataclass
@@ -272,16 +280,27 @@ def run_turn(env, policy, s: TurnSettings) -> tuple[list[TurnTrace], dict]:
     n = len(runs)
     _check_worlds(env, n, "turn")
     env.reset_all()
-    turn_step = _steps(env, s.command_time_s)
+    turn_steps = command_steps(env, s, [k for _, k in runs])
     angle = math.radians(s.turn_angle_deg)
     env.commands.set(vx=_t(env, speeds), vy=_t(env, np.zeros(n)), turn_angle_rad=_t(env, np.full(n, angle)),
-                     turn_step=_t(env, np.full(n, turn_step), torch.long))
+                     turn_step=_t(env, turn_steps, torch.long))
     heading0 = env.commands.heading0.detach().to("cpu").numpy().astype(float).copy()
-    ro = rollout(env, policy, turn_step + _steps(env, s.after_s))
-    t_cmd = turn_step * env.dt
-    return [TurnTrace(float(v), ro.world_t(i), ro.world("base_pos_w", i)[:, :2], ro.world("base_yaw", i), t_cmd,
-                      float(heading0[i]), float(heading0[i] + angle), ro.fell_at_s(i), repeat=k)
+    ro = rollout(env, policy, int(turn_steps.max()) + _steps(env, s.after_s))
+    return [TurnTrace(float(v), ro.world_t(i), ro.world("base_pos_w", i)[:, :2], ro.world("base_yaw", i),
+                      float(turn_steps[i] * env.dt), float(heading0[i]), float(heading0[i] + angle), ro.fell_at_s(i), repeat=k)
             for i, (v, k) in enumerate(runs)], _info(ro)
+
+
+def command_steps(env, s: TurnSettings, repeat_of_world) -> np.ndarray:
+    """`[n]` control step of each world's turn command: command_time_s, plus U(0, command_spread_s) drawn
+    from spread_seed, one draw per repeat index (``repeat_of_world[i]`` of world i), rounded to a step.
+    Repeat k's command comes at the same time at every speed and in every checkpoint's evaluation."""
+    if s.command_spread_s < 0:
+        raise ValueError(f"eval.turn.command_spread_s must be >= 0, got {s.command_spread_s}")
+    k = np.asarray(repeat_of_world, dtype=np.int64)
+    extra = (np.random.default_rng(s.spread_seed).uniform(0.0, s.command_spread_s, int(k.max()) + 1)[k]
+             if s.command_spread_s > 0 else np.zeros(k.size))
+    return np.array([_steps(env, s.command_time_s + e) for e in extra], dtype=np.int64)
 
 
 def run_aerial(env, policy, s: AerialSettings) -> tuple[list[AerialTrace], dict]:
