@@ -7,7 +7,8 @@ Frames (documented once here, used everywhere):
 - `body_x_w`, `body_z_w`: the trunk's x and z axes expressed in the world frame (the paper's φ_x, φ_z).
 - `joint_pos`, `joint_vel`, `torque`: actuated joints in actuator order (legs then arm).
 - `foot_pos_w`, `foot_contact`, `nonfoot_contact`, `com_pos_w` (the whole robot's centre of mass, MuJoCo's
-  `subtree_com` of the trunk): from the last physics substep's kinematics and collision (one substep before the end of the control step; MuJoCo computes them before integrating).
+  `subtree_com` of the trunk): from the last physics substep's kinematics and collision (one substep
+  before the end of the control step; MuJoCo computes them before integrating).
 """
 
 from __future__ import annotations

@@ -44,10 +44,10 @@ class TurnSettings:
     repeats: int = 1  # episodes per speed, each its own world (own start-state noise); >1 adds `repeats` to metrics.json
     # Each world's command comes at command_time_s + U(0, command_spread_s), one draw per repeat from a
     # generator seeded with spread_seed (repeat k: the same time at every speed and for every checkpoint),
-    # rounded to a control step. 0: all at
-    # command_time_s. Why: every world runs up from the same standstill, so at a fixed time their gaits are
-    # in phase (session 19: all 32 turns of each shipped policy have no foot down 0.08-0.16 s after the
-    # command) and the repeats sample one gait phase; a spread of a stride or more samples them all.
+    # rounded to a control step; 0: all at command_time_s. Why: every world runs up from the same
+    # standstill, so at a fixed time their gaits are in phase (session 19: all 32 turns of each shipped
+    # policy have no foot down 0.08-0.16 s after the command) and the repeats sample one gait phase; a
+    # spread of a stride or more samples them all.
     command_spread_s: float = 0.0
     spread_seed: int = 0
 
