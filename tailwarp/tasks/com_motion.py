@@ -38,7 +38,7 @@ class ComMotion:
         measured = (self.age >= 1)[:, None]
         vel = torch.where(measured, (com_w - self.pos_prev) / self.dt, base_vel_w)
         both = (self.age >= 2)[:, None]
-        self.acc_w.copy_(torch.where(both, (vel - self.vel_w) / self.dt, torch.zeros_like(vel)))
+        self.acc_w.copy_(torch.where(both, (vel - self.vel_w) / self.dt, 0.0))
         self.vel_w.copy_(vel)
         self.pos_prev.copy_(com_w)
         self.age.copy_((self.age + 1).clamp_max(3))

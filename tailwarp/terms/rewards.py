@@ -253,15 +253,14 @@ def off_path_speed(env) -> torch.Tensor:
     return torch.where(c.turned, _off_heading(v, c.heading).norm(dim=-1), torch.zeros_like(v[:, 0]))
 
 
-
 @register("reward")
 def off_path_braking(env, mu: float | None = None, g: float = 9.81, min_speed_mps: float = 0.05, power: float = 2.0,
                      window_s: float | None = None) -> torch.Tensor:
     """(clip(a_brake / (μ·g), 0, 1))^power after the turn command, 0 before it: a_brake the centre of
     mass's deceleration (m/s², `env.com`) against its velocity off the ideal path (`off_path_speed`'s
     velocity, taken from the centre of mass), so 1 while the floor's whole friction cone brakes that
-    velocity; μ is `sim.floor_friction` unless given. 0 while the off-path speed is below `min_speed_mps` (no direction to brake) and for the
-    first two steps after a reset (no acceleration measured yet).
+    velocity; μ is `sim.floor_friction` unless given. 0 while the off-path speed is below `min_speed_mps`
+    (no direction to brake) and for the first two steps after a reset (no acceleration measured yet).
 
     Not in the paper (ours, session 19; off unless configured). An objective term (k > 0). Over 22 turn
     checkpoints the share of the feet's friction that pushes against this velocity (`useful`, 0.43–0.52 of
