@@ -79,11 +79,13 @@ def flight_s(feet_down: np.ndarray, k_cmd: int, dt: float, window_s: float = AIR
 
 def harmonic_fit(phase, push, harmonics: int = 2) -> dict:
     """Least squares push ≈ a + Σ_h b_h cos 2πhφ + c_h sin 2πhφ: R², and the fit's lowest and highest
-    value over φ with where they are. NaN entries are left out; NaNs if too few turns remain."""
+    value over φ with where they are. NaN entries are left out; NaNs if too few turns remain or they
+    start at fewer than 2·harmonics + 2 distinct phases (the in-phase turns of a fixed command time: a fit
+    through a few clustered phases extrapolates to nonsense over the rest of the stride)."""
     phi, y = np.asarray(phase, float), np.asarray(push, float)
     ok = np.isfinite(phi) & np.isfinite(y)
     phi, y = phi[ok], y[ok]
-    if y.size < 2 * harmonics + 3:
+    if y.size < 2 * harmonics + 3 or np.unique(np.round(phi, 3)).size < 2 * harmonics + 2:
         return {"r2": math.nan, "best_phase": math.nan, "best_m": math.nan, "worst_phase": math.nan, "worst_m": math.nan, "n": int(y.size)}
 
     def design(p):
@@ -223,7 +225,7 @@ def main(argv=None) -> None:
     ap.add_argument("--labels", nargs="+", help="one per checkpoint (default: the paths)")
     ap.add_argument("--speed", type=float, default=4.5)
     ap.add_argument("--repeats", type=int, default=64)
-    ap.add_argument("--spread", type=float, default=0.4, help="command time drawn over this many seconds (s)")
+    ap.add_argument("--spread", type=float, default=0.4, help="command time drawn over this many seconds (s); 0: all at the fixed time")
     ap.add_argument("--foot", type=int, default=0, choices=range(4), help="reference foot: 0 FR, 1 FL, 2 HR, 3 HL")
     ap.add_argument("--bins", type=int, default=4)
     ap.add_argument("--out", type=Path, help="also write the per-turn rows here (JSON)")
@@ -238,8 +240,8 @@ def main(argv=None) -> None:
     else:
         if not args.checkpoints:
             raise SystemExit("give checkpoints (model_<k>.pt files or run / zoo folders), or --from-json FILE ...")
-        if args.spread <= 0:
-            raise SystemExit(f"--spread must be > 0 (a phase needs turns commanded over the gait), got {args.spread}")
+        if args.spread < 0:
+            raise SystemExit(f"--spread must be >= 0 (0: every command at the fixed 3.0 s), got {args.spread}")
         labels = args.labels or [str(p) for p in args.checkpoints]
         if len(labels) != len(args.checkpoints):
             raise SystemExit(f"--labels: {len(labels)} given for {len(args.checkpoints)} checkpoints")

@@ -60,6 +60,8 @@ def test_harmonic_fit_finds_a_known_phase_dependence():
     flat = tp.harmonic_fit(phi, 1.7 + rng.normal(0, 0.05, phi.size))
     assert flat["r2"] < 0.05  # noise alone explains nothing
     assert math.isnan(tp.harmonic_fit([0.1, np.nan, 0.5], [1.0, 2.0, 3.0])["r2"])  # too few turns
+    clustered = np.repeat([0.56, 0.67, 0.78], 10)  # a fixed command time: a few phases only
+    assert math.isnan(tp.harmonic_fit(clustered, 1.7 + 0.1 * clustered)["best_m"])
 
 
 def test_binned_medians_bins_by_phase_and_leaves_nans_out():
@@ -92,8 +94,8 @@ def test_bad_input_is_refused(tmp_path):
     (tmp_path / "x.json").write_text(json.dumps({"labels": ["a"], "results": []}))
     with pytest.raises(SystemExit, match="not a diagnose_turn_phase.py --out file"):
         tp.main(["--from-json", str(tmp_path / "x.json")])
-    with pytest.raises(SystemExit, match="--spread must be > 0"):
-        tp.main([str(tmp_path), "--spread", "0"])
+    with pytest.raises(SystemExit, match="--spread must be >= 0"):
+        tp.main([str(tmp_path), "--spread", "-0.1"])
     with pytest.raises(SystemExit, match="no such checkpoint"):
         tp.main([str(tmp_path / "nope")])
 
