@@ -48,8 +48,6 @@ number of feet on the floor. Each episode's steps are kept in the ``--out`` file
 
 from __future__ import annotations
 
-import argparse
-import json
 import math
 import sys
 from pathlib import Path
@@ -59,7 +57,8 @@ import numpy as np
 import torch
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
-from diagnose_turn_reward import config_folder, pushout_moment_s, spearman  # noqa: E402
+from diagnose_turn_reward import (checked_labels, config_folder, load_out_files, pushout_moment_s, spearman,  # noqa: E402
+                                  turn_checkpoints_parser, write_out_file)
 
 from tailwarp.env import make_env  # noqa: E402
 from tailwarp.eval.policy import build_actor, policy_fn  # noqa: E402
@@ -372,54 +371,25 @@ def report(results: list[dict], labels: list[str], args) -> None:
         plot_profile(prof, args.profile)
 
 
-def load_json(paths: list[Path]) -> tuple[list[dict], list[str]]:
-    """The results and labels of earlier ``--out`` files, in order."""
-    results, labels = [], []
-    for p in paths:
-        if not p.is_file():
-            raise SystemExit(f"--from-json {p}: no such file")
-        data = json.loads(p.read_text())
-        if not isinstance(data, dict) or len(data.get("labels", [])) != len(data.get("results", [None])):
-            raise SystemExit(f"--from-json {p}: not a diagnose_turn_grip.py --out file")
-        results += data["results"]
-        labels += data["labels"]
-    return results, labels
-
-
 def main(argv=None) -> None:
-    ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
-    ap.add_argument("checkpoints", nargs="*", type=Path, help="model_<k>.pt files or run / zoo folders")
-    ap.add_argument("--from-json", nargs="+", type=Path, help="pool these earlier --out files instead of measuring")
-    ap.add_argument("--labels", nargs="+", help="one per checkpoint (default: the paths)")
-    ap.add_argument("--speed", type=float, default=4.5)
-    ap.add_argument("--repeats", type=int, default=32)
-    ap.add_argument("--out", type=Path, help="also write the per-episode rows here (JSON)")
+    ap = turn_checkpoints_parser(__doc__, repeats=32)
     ap.add_argument("--plot", type=Path, help="also draw push-out against the useful share and outward roll (PNG)")
     ap.add_argument("--profile", type=Path, help="also draw (and tabulate) the braking force and feet down over time (PNG)")
     args = ap.parse_args(argv)
     if args.from_json:
         if args.checkpoints:
             raise SystemExit("--from-json pools earlier measurements; give no checkpoints with it")
-        results, labels = load_json(args.from_json)
+        results, labels = load_out_files(args.from_json, "diagnose_turn_grip.py")
         report(results, labels, args)
         return
-    if not args.checkpoints:
-        raise SystemExit("give checkpoints (model_<k>.pt files or run / zoo folders), or --from-json FILE ...")
-    labels = args.labels or [str(p) for p in args.checkpoints]
-    if len(labels) != len(args.checkpoints):
-        raise SystemExit(f"--labels: {len(labels)} given for {len(args.checkpoints)} checkpoints")
-    for p in args.checkpoints:
-        if not p.exists():
-            raise SystemExit(f"{p}: no such checkpoint or folder")
+    labels = checked_labels(args.checkpoints, args.labels)
     torch.manual_seed(0)
     results = []
     for p, label in zip(args.checkpoints, labels):
         print(f"[grip] {label}: {args.repeats} turns of 135° at {args.speed:g} m/s ...", flush=True)
         results.append(measure(p, args.speed, args.repeats))
     if args.out:  # first: what was measured is kept whatever the report does
-        args.out.parent.mkdir(parents=True, exist_ok=True)
-        args.out.write_text(json.dumps({"labels": labels, "results": results}, indent=1))
-        print(f"wrote {args.out}")
+        write_out_file(args.out, labels, results)
     report(results, labels, args)
 
 

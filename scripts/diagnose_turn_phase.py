@@ -30,8 +30,6 @@ against phase, one panel per robot with its bin medians.
 
 from __future__ import annotations
 
-import argparse
-import json
 import math
 import sys
 from pathlib import Path
@@ -40,7 +38,8 @@ import numpy as np
 import torch
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
-from diagnose_turn_reward import config_folder, spearman  # noqa: E402
+from diagnose_turn_reward import (checked_labels, config_folder, load_out_files, spearman,  # noqa: E402
+                                  turn_checkpoints_parser, write_out_file)
 
 from tailwarp.env import make_env  # noqa: E402
 from tailwarp.eval.policy import build_actor, policy_fn  # noqa: E402
@@ -205,30 +204,11 @@ def plot(results: list[dict], path: Path, bins: int) -> None:
     print(f"wrote {path}")
 
 
-def load_json(paths: list[Path]) -> tuple[list[dict], list[str]]:
-    results, labels = [], []
-    for p in paths:
-        if not p.is_file():
-            raise SystemExit(f"--from-json {p}: no such file")
-        data = json.loads(p.read_text())
-        if not isinstance(data, dict) or "results" not in data or len(data.get("labels", [])) != len(data["results"]):
-            raise SystemExit(f"--from-json {p}: not a diagnose_turn_phase.py --out file")
-        results += data["results"]
-        labels += data["labels"]
-    return results, labels
-
-
 def main(argv=None) -> None:
-    ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
-    ap.add_argument("checkpoints", nargs="*", type=Path, help="model_<k>.pt files or run / zoo folders")
-    ap.add_argument("--from-json", nargs="+", type=Path, help="pool these earlier --out files instead of measuring")
-    ap.add_argument("--labels", nargs="+", help="one per checkpoint (default: the paths)")
-    ap.add_argument("--speed", type=float, default=4.5)
-    ap.add_argument("--repeats", type=int, default=64)
+    ap = turn_checkpoints_parser(__doc__, repeats=64)
     ap.add_argument("--spread", type=float, default=0.4, help="command time drawn over this many seconds (s); 0: all at the fixed time")
     ap.add_argument("--foot", type=int, default=0, choices=range(4), help="reference foot: 0 FR, 1 FL, 2 HR, 3 HL")
     ap.add_argument("--bins", type=int, default=4)
-    ap.add_argument("--out", type=Path, help="also write the per-turn rows here (JSON)")
     ap.add_argument("--plot", type=Path, help="also draw push-out against phase (PNG)")
     args = ap.parse_args(argv)
     if args.bins < 1:
@@ -236,27 +216,18 @@ def main(argv=None) -> None:
     if args.from_json:
         if args.checkpoints:
             raise SystemExit("--from-json pools earlier measurements; give no checkpoints with it")
-        results, labels = load_json(args.from_json)
+        results, labels = load_out_files(args.from_json, "diagnose_turn_phase.py")
     else:
-        if not args.checkpoints:
-            raise SystemExit("give checkpoints (model_<k>.pt files or run / zoo folders), or --from-json FILE ...")
         if args.spread < 0:
             raise SystemExit(f"--spread must be >= 0 (0: every command at the fixed 3.0 s), got {args.spread}")
-        labels = args.labels or [str(p) for p in args.checkpoints]
-        if len(labels) != len(args.checkpoints):
-            raise SystemExit(f"--labels: {len(labels)} given for {len(args.checkpoints)} checkpoints")
-        for p in args.checkpoints:
-            if not p.exists():
-                raise SystemExit(f"{p}: no such checkpoint or folder")
+        labels = checked_labels(args.checkpoints, args.labels)
         torch.manual_seed(0)
         results = []
         for p, label in zip(args.checkpoints, labels):
             print(f"[phase] {label}: {args.repeats} turns of 135° at {args.speed:g} m/s over {args.spread:g} s ...", flush=True)
             results.append(measure(p, args.speed, args.repeats, args.spread, args.foot))
         if args.out:  # first: what was measured is kept whatever the report does
-            args.out.parent.mkdir(parents=True, exist_ok=True)
-            args.out.write_text(json.dumps({"labels": labels, "results": results}, indent=1))
-            print(f"wrote {args.out}")
+            write_out_file(args.out, labels, results)
     print(table(results, labels, args.bins))
     if args.plot:
         plot(results, args.plot, args.bins)

@@ -57,6 +57,55 @@ def cfg_episode_s(path: Path) -> float:
     return float(folder_eval_config(config_folder(path)).task.episode_length_s)
 
 
+def turn_checkpoints_parser(doc: str, repeats: int) -> argparse.ArgumentParser:
+    """The arguments the turn diagnostics share: checkpoints, --from-json, --labels, --speed, --repeats,
+    --out (each script adds its own)."""
+    ap = argparse.ArgumentParser(description=doc, formatter_class=argparse.RawDescriptionHelpFormatter)
+    ap.add_argument("checkpoints", nargs="*", type=Path, help="model_<k>.pt files or run / zoo folders")
+    ap.add_argument("--from-json", nargs="+", type=Path, help="pool these earlier --out files instead of measuring")
+    ap.add_argument("--labels", nargs="+", help="one per checkpoint (default: the paths)")
+    ap.add_argument("--speed", type=float, default=4.5)
+    ap.add_argument("--repeats", type=int, default=repeats)
+    ap.add_argument("--out", type=Path, help="also write the per-turn rows here (JSON)")
+    return ap
+
+
+def checked_labels(checkpoints: list[Path], labels: list[str] | None) -> list[str]:
+    """One label per checkpoint (its path by default); SystemExit if none is given, the counts differ,
+    or a path does not exist."""
+    if not checkpoints:
+        raise SystemExit("give checkpoints (model_<k>.pt files or run / zoo folders), or --from-json FILE ...")
+    labels = labels or [str(p) for p in checkpoints]
+    if len(labels) != len(checkpoints):
+        raise SystemExit(f"--labels: {len(labels)} given for {len(checkpoints)} checkpoints")
+    for p in checkpoints:
+        if not p.exists():
+            raise SystemExit(f"{p}: no such checkpoint or folder")
+    return labels
+
+
+def load_out_files(paths: list[Path], script: str) -> tuple[list[dict], list[str]]:
+    """The results and labels of earlier ``--out`` files of ``script`` (``{"labels": [...], "results":
+    [...]}``), in order; SystemExit naming the file that is missing or not one."""
+    results, labels = [], []
+    for p in paths:
+        if not p.is_file():
+            raise SystemExit(f"--from-json {p}: no such file")
+        data = json.loads(p.read_text())
+        if not isinstance(data, dict) or "results" not in data or len(data.get("labels", [])) != len(data["results"]):
+            raise SystemExit(f"--from-json {p}: not a {script} --out file")
+        results += data["results"]
+        labels += data["labels"]
+    return results, labels
+
+
+def write_out_file(path: Path, labels: list[str], results: list[dict]) -> None:
+    """Keep what was measured (``--out``), before any report can fail."""
+    path.parent.mkdir(parents=True, exist_ok=True)
+    path.write_text(json.dumps({"labels": labels, "results": results}, indent=1))
+    print(f"wrote {path}")
+
+
 def spearman(x, y) -> float:
     x, y = np.asarray(x, float), np.asarray(y, float)
     if x.size < 3 or np.ptp(x) == 0 or np.ptp(y) == 0:
