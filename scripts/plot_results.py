@@ -6,7 +6,10 @@ Bar panels, one bar per robot, ours beside the paper's where the paper gives a n
 - aerial: max rotation toward upright in 0–0.5 s (`compare/aerial`), and landings;
 - balance: survival over the impulse grid, with mean and with sampled actions (`compare/balance`,
   `compare/balance_sample`);
-- turn: falls in the 8 episodes of a 135° turn per commanded speed (`compare/turn_repeats`), and the
+- turn: the median push-out with each turn's command time drawn over the gait (`compare/turn_64_spread`,
+  64 turns per speed, `eval.turn.command_spread_s` 0.4: at a fixed time all of a policy's turns start
+  at one phase of its gait, and the phase alone moves the push-out by up to 0.5 m at 4.5 m/s, session
+  20), with the paper's at 4.5 m/s; falls in the 8 episodes of a 135° turn per commanded speed (`compare/turn_repeats`), and the
   push-out of every episode without a fall against the speed it ran before the command (a scatter),
   under the friction bound on any body's push-out, v²/(2·mu·g) (tailwarp.eval.metrics.
   pushout_friction_brackets, mu the floor's friction of conf/sim/default.yaml; scripts/pushout_bound.py).
@@ -70,6 +73,14 @@ def panels(compare: Path) -> list[dict]:
                 bars.append((r, "ours, sampled actions", 100 * sample[r]["survival_rate"]))
             bars += _paper(r, "paper", PAPER["balance"]["survival_rate"], 100)
         out.append({"title": "balance: survival over the impulse grid", "ylabel": "%", "bars": bars})
+    spread = load(compare, "turn_64_spread")
+    if spread:
+        bars = []
+        for r, m in spread.items():
+            for speed, rep in m.get("repeats", {}).items():
+                bars.append((r, f"{speed} m/s", rep["pushout_max_m_median_completed"]))
+            bars += _paper(r, "paper, 4.5 m/s", PAPER["turn"]["pushout_max_m_4.5"])
+        out.append({"title": "turn 135°, command over the gait: median push-out", "ylabel": "push-out (m)", "bars": bars})
     turn = load(compare, "turn_repeats")
     if turn:
         bars = []
@@ -85,7 +96,7 @@ def panels(compare: Path) -> list[dict]:
                 each = zip(rep.get("speed_at_cmd_mps_each", []), rep.get("pushout_max_m_each", []), rep.get("fell_each", []))
                 points += [(r, v, d) for v, d, fell in each if not fell and v is not None and d is not None]
         if points:
-            out.append({"title": "turn 135°: push-out vs speed run (episodes without a fall)",
+            out.append({"title": "turn 135°, command at 3.0 s: push-out vs speed run (no fall)",
                         "ylabel": "push-out (m)", "xlabel": "speed in the 0.5 s before the command (m/s)",
                         "points": points, "paper": PAPER["turn"]["pushout_max_m_4.5"], "mu": floor_friction()})
     return out
@@ -134,10 +145,10 @@ def plot(compare: Path, out: Path) -> list[dict]:
         for k, s in enumerate(series):
             vals = {g: v for g, ss, v in p["bars"] if ss == s}
             x = np.arange(len(groups)) + (k - (len(series) - 1) / 2) * width
-            hatch = "//" if s == "paper" else None
+            paper = s.startswith("paper")
             heights = [vals.get(g, np.nan) for g in groups]
-            ax.bar(x, heights, width, label=s, hatch=hatch,
-                   color="lightgray" if s == "paper" else None, edgecolor="black", linewidth=0.5)
+            ax.bar(x, heights, width, label=s, hatch="//" if paper else None,
+                   color="lightgray" if paper else None, edgecolor="black", linewidth=0.5)
             for xi, v in zip(x, heights):  # a bar of height 0 is invisible: say it is 0, not missing
                 if v == 0:
                     ax.text(xi, 0, "0", ha="center", va="bottom", fontsize=7)

@@ -29,11 +29,16 @@ def test_bars_are_the_shipped_metrics_and_the_papers(tmp_path):
     bal = dict(((g, s), v) for g, s, v in ps["balance:%"])
     assert bal[("widowx", "ours, sampled actions")] == pytest.approx(100 * sample["survival_rate"])
     turn = json.loads((COMPARE / "turn_repeats" / "none" / "metrics.json").read_text())
+    spread = json.loads((COMPARE / "turn_64_spread" / "widowx" / "metrics.json").read_text())
+    over_gait = dict(((g, s), v) for g, s, v in ps["turn 135°, command over the gait:push-out (m)"])
+    assert over_gait[("widowx", "4.5 m/s")] == spread["repeats"]["4.5"]["pushout_max_m_median_completed"]
+    assert over_gait[("none", "paper, 4.5 m/s")] == PAPER["turn"]["pushout_max_m_4.5"]["none"]
+    assert ("widowx-locked", "paper, 4.5 m/s") not in over_gait  # the paper has no locked arm
     falls = dict(((g, s), v) for g, s, v in ps["turn 135° (stage 2):falls"])
     assert falls[("none", "3.0 m/s")] == turn["repeats"]["3.0"]["fell"]
     # the shipped scatter: every episode of the bare robot that did not fall, at the speed it ran
     done = sum(r["episodes"] - r["fell"] for r in turn["repeats"].values())
-    assert len([p for p in ps["turn 135°:push-out (m)"] if p[0] == "none"]) == done
+    assert len([p for p in ps["turn 135°, command at 3.0 s:push-out (m)"] if p[0] == "none"]) == done
     # push-out against the speed run: one point per episode without a fall, from the *_each lists
     # (shipped metrics written before these lists existed give no points and no panel)
     rep = {"repeats": {"3.0": {"fell": 1, "speed_at_cmd_mps_each": [3.1, 2.9, None],
@@ -51,7 +56,7 @@ def test_bars_are_the_shipped_metrics_and_the_papers(tmp_path):
     # the friction bound drawn under the points uses the floor's friction every policy ran on
     assert scatter[0]["mu"] == OmegaConf.load(REPO / "conf" / "sim" / "default.yaml").floor_friction
     # every shipped episode lies above the bound (a point below it would mean a wrong metric or bound)
-    for _, v, d in ps["turn 135°:push-out (m)"]:
+    for _, v, d in ps["turn 135°, command at 3.0 s:push-out (m)"]:
         assert d >= pushout_friction_brackets(v, scatter[0]["mu"])[0]
     pr.plot(tmp_path / "t", tmp_path / "t.png")
     out = tmp_path / "fig.png"
