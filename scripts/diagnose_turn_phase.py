@@ -25,7 +25,8 @@ Printed: per checkpoint and per robot (pooled over its checkpoints; robot from e
 push-out per phase bin (``--bins`` equal bins over the stride; turns per bin), the two-harmonic fit of
 push-out against phase (a + Σ_{h=1,2} b_h cos 2πhφ + c_h sin 2πhφ: its R² and the fitted best and worst
 phase's push-out) and the Spearman correlation of push-out with ``air_s``. ``--plot`` draws push-out
-against phase, one panel per robot with its bin medians.
+against phase, one panel per robot with its bin medians. ``--hold-arm``: the arm held at its nominal
+pose, the legs the policy's (``eval.hold_arm``'s what-if: does the arm's motion help at any phase?).
 """
 
 from __future__ import annotations
@@ -42,7 +43,7 @@ from diagnose_turn_reward import (checked_labels, config_folder, load_out_files,
                                   turn_checkpoints_parser, write_out_file)
 
 from tailwarp.env import make_env  # noqa: E402
-from tailwarp.eval.policy import build_actor, policy_fn  # noqa: E402
+from tailwarp.eval.policy import arm_action_columns, arm_held, build_actor, policy_fn  # noqa: E402
 from tailwarp.eval.protocols import TurnSettings, folder_eval_config, run_turn  # noqa: E402
 from tailwarp.runs import load_policy_checkpoint  # noqa: E402
 
@@ -115,13 +116,19 @@ def binned_medians(phase, push, bins: int) -> list[tuple[float, int]]:
     return out
 
 
-def measure(path: Path, speed: float, repeats: int, spread_s: float, foot: int) -> dict:
-    """Per-turn push-out and gait measures (KEYS) of the checkpoint or folder ``path``."""
+def measure(path: Path, speed: float, repeats: int, spread_s: float, foot: int, hold_arm: bool = False) -> dict:
+    """Per-turn push-out and gait measures (KEYS) of the checkpoint or folder ``path``; ``hold_arm``: its
+    arm held at the nominal pose, the legs the policy's (``eval.hold_arm``'s what-if; robot ``<name>-held``)."""
     cfg = folder_eval_config(config_folder(path))
     env = make_env(cfg, num_envs=repeats)
     try:
         actor, _ = build_actor(load_policy_checkpoint(path), cfg, env.get_observations())
         act = policy_fn(actor)
+        if hold_arm:
+            columns = arm_action_columns(env)
+            if columns.numel() == 0:
+                raise SystemExit(f"--hold-arm: {path} has no arm actions to hold")
+            act = arm_held(act, columns)
         contacts = []
 
         def policy(obs):
@@ -143,7 +150,7 @@ def measure(path: Path, speed: float, repeats: int, spread_s: float, foot: int) 
             rows["air_s"].append(flight_s(c[:, i].sum(axis=1), k, env.dt))
             push.append(tr.metrics()["pushout_max_m"])
             t_cmd.append(tr.t_cmd)
-        robot = str(cfg.robot.name) + ("-locked" if cfg.robot.get("arm_locked", False) else "")
+        robot = str(cfg.robot.name) + ("-locked" if cfg.robot.get("arm_locked", False) else "") + ("-held" if hold_arm else "")
         return {"checkpoint": str(path), "robot": robot, "speed_mps": speed, "spread_s": spread_s, "foot": foot,
                 "episodes": len(traces), "falls": len(traces) - len(push), "pushout_m": push, "t_cmd_s": t_cmd, **rows}
     finally:
@@ -209,6 +216,7 @@ def main(argv=None) -> None:
     ap.add_argument("--spread", type=float, default=0.4, help="command time drawn over this many seconds (s); 0: all at the fixed time")
     ap.add_argument("--foot", type=int, default=0, choices=range(4), help="reference foot: 0 FR, 1 FL, 2 HR, 3 HL")
     ap.add_argument("--bins", type=int, default=4)
+    ap.add_argument("--hold-arm", action="store_true", help="hold the arm at its nominal pose (what-if; robot <name>-held)")
     ap.add_argument("--plot", type=Path, help="also draw push-out against phase (PNG)")
     args = ap.parse_args(argv)
     if args.bins < 1:
@@ -225,7 +233,7 @@ def main(argv=None) -> None:
         results = []
         for p, label in zip(args.checkpoints, labels):
             print(f"[phase] {label}: {args.repeats} turns of 135° at {args.speed:g} m/s over {args.spread:g} s ...", flush=True)
-            results.append(measure(p, args.speed, args.repeats, args.spread, args.foot))
+            results.append(measure(p, args.speed, args.repeats, args.spread, args.foot, args.hold_arm))
         if args.out:  # first: what was measured is kept whatever the report does
             write_out_file(args.out, labels, results)
     print(table(results, labels, args.bins))

@@ -110,3 +110,11 @@ def test_measure_runs_the_evaluation_turns_of_a_shipped_policy():
     ph = np.asarray(r["phase"])
     assert np.isfinite(ph).all() and ((ph >= 0) & (ph < 1)).all()  # the gait at 3 m/s has a stride
     assert all(0.1 < s < 1.0 for s in r["stride_s"]) and all(0 <= f <= 4 for f in r["feet_at_cmd"])
+
+
+def test_hold_arm_needs_an_arm():
+    from pathlib import Path
+
+    zoo = Path(__file__).resolve().parents[1] / "runs" / "zoo"
+    with pytest.raises(SystemExit, match="no arm actions to hold"):
+        tp.measure(zoo / "turn-none", 3.0, 2, 0.4, 0, hold_arm=True)
