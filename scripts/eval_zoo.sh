@@ -27,6 +27,8 @@ commands=(
   # walking at 2 m/s instead of 1: the locked-arm policy falls while walking at 1 m/s (9.2 % of the grid), at 0.5 / 2 / 3 m/s never
   "$E task=balance checkpoint=[$Z/balance-none,$Z/balance-widowx,$Z/balance-widowx-locked] +eval.balance.speed_mps=2.0 out=$C/balance_2mps"
   "$E task=balance checkpoint=[$Z/balance-none,$Z/balance-widowx] +eval.actions=sample out=$C/balance_sample"
+  # each push's time drawn over 0.4 s (the same draws for every policy): at a fixed time all pushes meet one gait phase
+  "$E task=balance checkpoint=[$Z/balance-none,$Z/balance-widowx,$Z/balance-widowx-locked] +eval.balance.impulse_spread_s=0.4 out=$C/balance_spread"
   "$E task=turn stage=2 checkpoint=[$Z/turn-none,$Z/turn-widowx] out=$C/turn"
   "$E task=turn stage=2 checkpoint=[$Z/turn-none,$Z/turn-widowx,$Z/turn-widowx-locked] +eval.turn.repeats=8 +eval.turn.speeds_mps=[2.5,3.0,3.5,4.5] out=$C/turn_repeats"
   "$E task=turn stage=2 checkpoint=[$Z/turn-none,$Z/turn-widowx] +eval.turn.repeats=8 +eval.turn.speeds_mps=$T2 +eval.turn.turn_angle_deg=45 out=$C/turn_45deg"

@@ -47,7 +47,9 @@ def _balance_record(robot="none"):
             if math.hypot(y, z) <= 100.0 + 1e-9:
                 # |y| = 100: fell at 1.0 s, before the push at 2.5 s; other losses fell after it; survivors never
                 fell = 1.0 if abs(y) == 100.0 else (3.0 if abs(y) >= 75.0 else None)
-                pts.append(BalancePoint((0.0, y, z), survived=abs(y) < 75.0, t_impulse_s=2.5, fell_at_s=fell))
+                speed = None if fell == 1.0 else 0.9 + 0.001 * (y + z)  # walked until the push unless it fell first
+                pts.append(BalancePoint((0.0, y, z), survived=abs(y) < 75.0, t_impulse_s=2.5, fell_at_s=fell,
+                                        speed_before_mps=speed))
     pts.append(BalancePoint((100.0, 0.0, 0.0), survived=True))
     return EvalRecord("balance", robot, "/c.pt", robot, balance=pts)
 
@@ -127,7 +129,10 @@ def test_balance_metrics(tmp_path):
     rec = _balance_record()
     m = json.loads(write_metrics_json(rec, tmp_path).read_text())
     assert set(m) == {"task", "robot", "checkpoint", "grid", "survival_rate", "survival_rate_in_training_region",
-                      "survival_by_magnitude", "fell_before_impulse_rate"}
+                      "survival_by_magnitude", "fell_before_impulse_rate", "speed_before_impulse_mps_median"}
+    walked = [p.speed_before_mps for p in rec.balance if p.speed_before_mps is not None]
+    assert m["speed_before_impulse_mps_median"] == pytest.approx(np.median(walked))  # falls first and unrecorded left out
+    assert f"| {np.median(walked):.2f} |" in results_markdown([rec])
     assert set(m["grid"][0]) == {"impulse_Ns", "survived"}
     before = [abs(p.impulse_Ns[1]) == 100.0 for p in rec.balance]  # the points the record fell before the push
     assert m["fell_before_impulse_rate"] == pytest.approx(np.mean(before)) and 0 < m["fell_before_impulse_rate"] < 1
@@ -182,7 +187,7 @@ SMALL = {"turn": {"speeds_mps": [3.0, 4.5], "command_time_s": 0.4, "after_s": 2.
 KEYS = {"turn": {"task", "robot", "checkpoint", "speeds"},
         "aerial": {"task", "robot", "checkpoint", "grid", "success_rate", "max_rotation_deg_0_5s"},
         "balance": {"task", "robot", "checkpoint", "grid", "survival_rate", "survival_rate_in_training_region",
-                    "survival_by_magnitude", "fell_before_impulse_rate"}}
+                    "survival_by_magnitude", "fell_before_impulse_rate", "speed_before_impulse_mps_median"}}
 FILES = {"turn": ["turn_3.0.csv", "turn_4.5.csv", "turn_trajectories.png"],
          "aerial": ["aerial_tilt.csv", "aerial_rotation.png"],
          "balance": ["balance_grid.csv", "balance_survival.png"]}
@@ -399,3 +404,49 @@ def test_mode_eval_turn_with_a_command_spread_runs_and_records_the_spread(tmp_pa
     m = json.loads((out / "metrics.json").read_text())
     assert m["repeats"]["3.0"]["episodes"] == 4
     assert '"command_spread_s": 0.3' in (out / "results.md").read_text()
+
+
+def test_balance_impulse_spread_draws_each_grid_points_time_the_same_for_every_run():
+    """eval.balance.impulse_spread_s: each grid point's push at impulse_time_s + U(0, spread), rounded to a
+    control step, from impulse_spread_seed; 0 keeps them all at impulse_time_s; negative is refused."""
+    from types import SimpleNamespace
+
+    from tailwarp.eval.protocols import BalanceSettings, EvalSettings, impulse_steps
+
+    env = SimpleNamespace(dt=0.02)
+    assert impulse_steps(env, BalanceSettings(), 5).tolist() == [125] * 5
+    spread = BalanceSettings(impulse_spread_s=0.4)
+    a = impulse_steps(env, spread, 300)
+    assert a.min() >= 125 and a.max() <= 145 and len(set(a.tolist())) > 15
+    assert a.tolist() == impulse_steps(env, spread, 300).tolist()  # seeded: the same for every checkpoint
+    assert a.tolist() != impulse_steps(env, BalanceSettings(impulse_spread_s=0.4, impulse_spread_seed=1), 300).tolist()
+    with pytest.raises(ValueError, match="impulse_spread_s must be >= 0"):
+        impulse_steps(env, BalanceSettings(impulse_spread_s=-0.1), 2)
+    # a flat override names its protocol unambiguously (the turn has its own spread_seed)
+    assert EvalSettings.from_mapping({"impulse_spread_s": 0.3}).balance.impulse_spread_s == 0.3
+
+
+def test_mode_eval_balance_with_an_impulse_spread_pushes_each_world_at_its_own_time(tmp_path, compose_cfg):
+    import torch
+
+    from tailwarp.env import make_env
+    from tailwarp.eval import run_eval
+    from tailwarp.eval.protocols import BalanceSettings, eval_task_config, impulse_steps, run_balance
+
+    cfg = compose_cfg("task=balance", "robot=none", "device=cpu", "mode=eval", f"out={tmp_path / 'eval'}")
+    s = BalanceSettings(grid_step_Ns=50.0, impulse_time_s=0.6, window_s=0.5, impulse_spread_s=0.3)
+    env = make_env(eval_task_config(cfg)[0], num_envs=len(s.impulses()))
+    try:
+        points, _ = run_balance(env, lambda obs: torch.zeros(env.num_envs, env.num_actions), s)
+        want = impulse_steps(env, s, len(points)) * env.dt
+        assert [p.t_impulse_s for p in points] == pytest.approx(want.tolist()) and len(set(want.tolist())) > 1
+        # zero actions hold the nominal pose: the robot stands, so it "walked" ~0 m/s before its push
+        walked = [p.speed_before_mps for p in points if p.fell_at_s is None or p.fell_at_s > p.t_impulse_s]
+        assert walked and all(v is not None and 0.0 <= v < 0.2 for v in walked)
+    finally:
+        env.close()
+    cfg.checkpoint = str(fresh_checkpoint(cfg, tmp_path / "run" / "model_0.pt"))
+    out = run_eval(cfg, {"balance": {"grid_step_Ns": 50.0, "impulse_time_s": 0.3, "window_s": 0.5, "impulse_spread_s": 0.3}})
+    m = json.loads((out / "metrics.json").read_text())
+    assert len(m["grid"]) == len(s.impulses())
+    assert '"impulse_spread_s": 0.3' in (out / "results.md").read_text()

@@ -67,6 +67,12 @@ class BalanceSettings:
     x_axis: bool = True
     impulse_time_s: float = 2.5
     window_s: float = 3.0
+    # Each grid point's impulse comes at impulse_time_s + U(0, impulse_spread_s), drawn from a generator
+    # seeded with impulse_spread_seed (grid point k: the same time for every checkpoint), rounded to a
+    # control step; 0: all at impulse_time_s. Why: as in the turn (TurnSettings.command_spread_s), every
+    # world walks off from the same standstill, so at a fixed time all pushes meet one phase of the gait.
+    impulse_spread_s: float = 0.0
+    impulse_spread_seed: int = 0
 
     def impulses(self) -> np.ndarray:
         """Grid points ``[P, 3]`` (N·s, heading frame): the (y, z) plane with |J| <= max, then the x axis."""
@@ -320,21 +326,34 @@ def run_balance(env, policy, s: BalanceSettings) -> tuple[list[BalancePoint], di
     if getattr(env, "events", None) is None:
         raise ValueError("the balance protocol needs the task's impulse event (task.events.impulse)")
     env.reset_all()
-    at = _steps(env, s.impulse_time_s)
+    at = impulse_steps(env, s, n)
     env.commands.set(vx=_t(env, np.full(n, s.speed_mps)), vy=_t(env, np.zeros(n)),
                      turn_angle_rad=_t(env, np.zeros(n)), turn_step=_t(env, np.full(n, -1), torch.long))
-    env.events.schedule_impulse(_t(env, J), _t(env, np.full(n, at), torch.long))
-    ro = rollout(env, policy, at + _steps(env, s.window_s))
-    t_imp = at * env.dt
+    env.events.schedule_impulse(_t(env, J), _t(env, at, torch.long))
+    ro = rollout(env, policy, int(at.max()) + _steps(env, s.window_s))
     out = []
     for i in range(n):
+        t_imp = float(at[i] * env.dt)
         fell = np.zeros(ro.t.size, dtype=bool)
         if ro.fell_step[i] >= 0:
             fell[ro.fell_step[i]] = True
         # from the start: a policy that falls before the impulse has not survived it either
         ok = M.survived(ro.t, fell, t_imp, s.window_s, t_start=0.0)
-        out.append(BalancePoint(tuple(float(v) for v in J[i]), ok, t_imp, ro.fell_at_s(i)))
+        fell_at = ro.fell_at_s(i)
+        speed = (None if fell_at is not None and fell_at <= t_imp else
+                 M.speed_before_mps(ro.world_t(i), ro.world("base_pos_w", i)[:, :2], t_imp))
+        out.append(BalancePoint(tuple(float(v) for v in J[i]), ok, t_imp, fell_at, speed))
     return out, _info(ro)
+
+
+def impulse_steps(env, s: BalanceSettings, n: int) -> np.ndarray:
+    """`[n]` control step of each grid point's impulse: impulse_time_s, plus U(0, impulse_spread_s) drawn
+    from impulse_spread_seed, one draw per grid point, rounded to a step."""
+    if s.impulse_spread_s < 0:
+        raise ValueError(f"eval.balance.impulse_spread_s must be >= 0, got {s.impulse_spread_s}")
+    extra = (np.random.default_rng(s.impulse_spread_seed).uniform(0.0, s.impulse_spread_s, n)
+             if s.impulse_spread_s > 0 else np.zeros(n))
+    return np.array([_steps(env, s.impulse_time_s + e) for e in extra], dtype=np.int64)
 
 
 PROTOCOLS = {"turn": ("turn", run_turn), "aerial": ("aerial", run_aerial), "balance": ("balance", run_balance)}

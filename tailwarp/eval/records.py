@@ -99,6 +99,9 @@ class BalancePoint:
     survived: bool
     t_impulse_s: float = 0.0
     fell_at_s: float | None = None
+    # ground speed of the base over the 0.5 s before the push (m/s; tailwarp.eval.metrics.speed_before_mps):
+    # does the robot walk the commanded speed when it is pushed? None if it fell first or was not recorded.
+    speed_before_mps: float | None = None
 
 
 @dataclass

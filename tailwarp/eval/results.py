@@ -111,6 +111,10 @@ def metrics_dict(rec: EvalRecord) -> dict:
         # a fall before the push is a walking failure, not a push the robot lost (both count as not survived)
         before = [p.fell_at_s is not None and p.fell_at_s < p.t_impulse_s for p in rec.balance]
         out["fell_before_impulse_rate"] = float(np.mean(before)) if before else math.nan
+        # the speed the robot walked before its push (the protocol commands speed_mps): a policy that stands
+        # still survives pushes it was never asked to take while walking
+        speeds = [p.speed_before_mps for p in rec.balance if p.speed_before_mps is not None and math.isfinite(p.speed_before_mps)]
+        out["speed_before_impulse_mps_median"] = float(np.median(speeds)) if speeds else math.nan
     else:
         raise ValueError(f"unknown task {rec.task!r}; expected turn, aerial or balance")
     return _clean(out)
@@ -239,15 +243,18 @@ def results_markdown(records: list[EvalRecord]) -> str:
                 if c in by else "–" for c in cells) + " |")
     elif task == "balance":
         lo, hi = records[0].training_region_Ns
-        lines += [f"Walking at 1 m/s, one impulse on the trunk; survived = no fall within 3 s. Training "
-                  f"region: {lo:g} ≤ |J| ≤ {hi:g} N·s. Paper: 71.5 % without the arm, 81.5 % with it.", ""]
-        lines += ["| checkpoint | robot | points | survival rate | paper | in training region | fell before the push |",
-                  "|---|---|---|---|---|---|---|"]
+        speed = (records[0].protocol or {}).get("speed_mps", 1.0)
+        lines += [f"Commanded to walk at {speed:g} m/s, one impulse on the trunk; survived = no fall within 3 s. "
+                  f"Training region: {lo:g} ≤ |J| ≤ {hi:g} N·s. Paper: 71.5 % without the arm, 81.5 % with it. "
+                  "Walked: the base's median ground speed over the 0.5 s before the push.", ""]
+        lines += ["| checkpoint | robot | points | survival rate | paper | in training region | fell before the push | walked (m/s) |",
+                  "|---|---|---|---|---|---|---|---|"]
         for r, m in zip(records, md):
             lines.append(f"| {r.label} | {r.robot} | {len(m['grid'])} | {_num(m['survival_rate'], pct=True)} | "
                          f"{_num(PAPER['balance']['survival_rate'].get(r.robot), pct=True)} | "
                          f"{_num(m['survival_rate_in_training_region'], pct=True)} | "
-                         f"{_num(m['fell_before_impulse_rate'], pct=True)} |")
+                         f"{_num(m['fell_before_impulse_rate'], pct=True)} | "
+                         f"{_num(m.get('speed_before_impulse_mps_median'), '{:.2f}')} |")
         bands = list(md[0].get("survival_by_magnitude", {}))
         if bands:
             lines += ["", "Survival by impulse magnitude |J| (N·s):", "",
