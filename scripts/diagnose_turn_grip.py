@@ -265,9 +265,8 @@ PLOTTED = (("useful", "useful share of the feet's friction (mean)"), ("roll_out_
 
 def plot(results: list[dict], path: Path) -> None:
     """Median push-out of each checkpoint against its mean of each PLOTTED measure, coloured by robot."""
-    import matplotlib
+    from tailwarp.eval.figures import save_figure  # sets the Agg backend  # noqa: I001
 
-    matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
     robots = sorted({r.get("robot", "?") for r in results})
@@ -281,11 +280,7 @@ def plot(results: list[dict], path: Path) -> None:
     axes[0].set_ylabel(f"median push-out at {results[0]['speed_mps']:g} m/s (m)")
     axes[0].legend()
     fig.suptitle(f"135° turns, {len(results)} checkpoints (scripts/diagnose_turn_grip.py)")
-    fig.tight_layout()
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fig.savefig(path, dpi=120)
-    plt.close(fig)
-    print(f"wrote {path}")
+    print(f"wrote {save_figure(fig, path)}")
 
 
 def profiles(results: list[dict]) -> dict:
@@ -332,9 +327,8 @@ def profile_table(prof: dict, every_s: float = 0.04, until_s: float = 0.6) -> st
 
 def plot_profile(prof: dict, path: Path) -> None:
     """``brake`` and feet on the floor against the time from the command, one line per robot."""
-    import matplotlib
+    from tailwarp.eval.figures import save_figure  # sets the Agg backend  # noqa: I001
 
-    matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
     fig, axes = plt.subplots(1, 2, figsize=(10, 3.8), sharex=True)
@@ -351,11 +345,7 @@ def plot_profile(prof: dict, path: Path) -> None:
         ax.grid(alpha=0.3)
     axes[0].legend()
     fig.suptitle("When in the 135° turn the feet brake the wrong velocity (scripts/diagnose_turn_grip.py --profile)")
-    fig.tight_layout()
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fig.savefig(path, dpi=120)
-    plt.close(fig)
-    print(f"wrote {path}")
+    print(f"wrote {save_figure(fig, path)}")
 
 
 def report(results: list[dict], labels: list[str], args) -> None:

@@ -183,9 +183,8 @@ def table(results: list[dict], labels: list[str], bins: int) -> str:
 
 def plot(results: list[dict], path: Path, bins: int) -> None:
     """Push-out against phase, one panel per robot (its checkpoints pooled), with its bin medians."""
-    import matplotlib
+    from tailwarp.eval.figures import save_figure  # sets the Agg backend  # noqa: I001
 
-    matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
     robots = sorted({r["robot"] for r in results})
@@ -204,11 +203,7 @@ def plot(results: list[dict], path: Path, bins: int) -> None:
     axes[0][0].set_ylabel(f"push-out at {results[0]['speed_mps']:g} m/s (m)")
     axes[0][0].legend()
     fig.suptitle("135° turns commanded over the gait (scripts/diagnose_turn_phase.py)")
-    fig.tight_layout()
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fig.savefig(path, dpi=120)
-    plt.close(fig)
-    print(f"wrote {path}")
+    print(f"wrote {save_figure(fig, path)}")
 
 
 def main(argv=None) -> None:
