@@ -51,6 +51,11 @@ def _paper(robot: str, series: str, figures: dict, scale: float = 1.0) -> list[t
     return [(robot, series, scale * figures[robot])] if robot in figures else []
 
 
+def _per_speed(robot: str, metrics: dict, key: str) -> list[tuple]:
+    """One bar per commanded speed of a turn evaluation with repeats: ``metrics["repeats"][speed][key]``."""
+    return [(robot, f"{speed} m/s", rep[key]) for speed, rep in metrics.get("repeats", {}).items()]
+
+
 def panels(compare: Path) -> list[dict]:
     """What each panel draws: a title, a y label, and bars ``(group, series, value)``."""
     out = []
@@ -77,16 +82,11 @@ def panels(compare: Path) -> list[dict]:
     if spread:
         bars = []
         for r, m in spread.items():
-            for speed, rep in m.get("repeats", {}).items():
-                bars.append((r, f"{speed} m/s", rep["pushout_max_m_median_completed"]))
-            bars += _paper(r, "paper, 4.5 m/s", PAPER["turn"]["pushout_max_m_4.5"])
+            bars += _per_speed(r, m, "pushout_max_m_median_completed") + _paper(r, "paper, 4.5 m/s", PAPER["turn"]["pushout_max_m_4.5"])
         out.append({"title": "turn 135°, command over the gait: median push-out", "ylabel": "push-out (m)", "bars": bars})
     turn = load(compare, "turn_repeats")
     if turn:
-        bars = []
-        for r, m in turn.items():
-            for speed, rep in m.get("repeats", {}).items():
-                bars.append((r, f"{speed} m/s", rep["fell"]))
+        bars = [b for r, m in turn.items() for b in _per_speed(r, m, "fell")]
         out.append({"title": "turn 135° (stage 2): falls in 8 episodes", "ylabel": "falls", "bars": bars})
         # The policies do not run the commanded speed, and push-out grows with the speed run: compare
         # push-out at the speed each episode actually ran (metrics' *_each lists; older ones lack them).
