@@ -28,6 +28,28 @@ def logistic(x: float, base: float, amplitude: float, rate: float, midpoint: flo
     return base + amplitude / (1.0 + math.exp(-rate * (x - midpoint)))
 
 
+def checked_gate(name: str, gate):
+    """A curriculum's `gate` node ({term, min_step_mean}, or None), checked for its keys."""
+    if gate is not None and ("term" not in gate or "min_step_mean" not in gate):
+        raise ValueError(f"curriculum {name}: gate needs `term` and `min_step_mean`, got {dict(gate)}")
+    return gate
+
+
+def gate_open(name: str, gate, stats: dict | None) -> bool:
+    """Whether the iteration's mean k·f per world-step of `gate.term` (`stats["reward_term_step_mean"]`)
+    is at least `gate.min_step_mean`; always open without a gate, closed where the means are missing."""
+    if gate is None:
+        return True
+    means = (stats or {}).get("reward_term_step_mean")
+    if means is None:
+        return False
+    term = str(gate.term)
+    if term not in means:
+        raise ValueError(f"curriculum {name}: gate.term={term!r} is not a reward term of this task; "
+                         f"its terms are {sorted(means)}")
+    return means[term] >= float(gate.min_step_mean)
+
+
 class Curriculum:
     """No schedule: the task's own command ranges are used."""
 
@@ -75,24 +97,10 @@ class RewardStep(Curriculum):
         self.reward_step = 0
         # `gate` (ours; null = the paper): also require the iteration's mean k·f per world-step of one reward
         # term (`stats["reward_term_step_mean"][term]`) to be at least `min_step_mean`.
-        self.gate = cfg.get("gate")
-        if self.gate is not None and ("term" not in self.gate or "min_step_mean" not in self.gate):
-            raise ValueError(f"curriculum reward_step: gate needs `term` and `min_step_mean`, got {dict(self.gate)}")
-
-    def _gate_open(self, stats: dict | None) -> bool:
-        if self.gate is None:
-            return True
-        means = (stats or {}).get("reward_term_step_mean")
-        if means is None:
-            return False
-        term = str(self.gate.term)
-        if term not in means:
-            raise ValueError(f"curriculum reward_step: gate.term={term!r} is not a reward term of this task; "
-                             f"its terms are {sorted(means)}")
-        return means[term] >= float(self.gate.min_step_mean)
+        self.gate = checked_gate(self.name, cfg.get("gate"))
 
     def on_iteration_end(self, mean_reward: float, stats: dict | None = None) -> None:
-        if mean_reward > float(self.cfg.threshold) and self._gate_open(stats):
+        if mean_reward > float(self.cfg.threshold) and gate_open(self.name, self.gate, stats):
             self.reward_step += 1
         super().on_iteration_end(mean_reward, stats)
 
@@ -120,8 +128,9 @@ class SurvivalScale(Curriculum):
     undefined (no push, or no episode ended) leave it unchanged, and so do the first
     `settle_iterations` (default 0) of every start and resume: the signal lags the episodes' clocks
     there (session 13: a run's pushes come before their falls, so push survival read 1.0 for the
-    first ~5 iterations with pushes and the scale was promoted ~0.16 at every resume). Subclasses name
-    the value it answers.
+    first ~5 iterations with pushes and the scale was promoted ~0.16 at every resume). An optional
+    `gate` ({term, min_step_mean}, as for `reward_step`) holds promotions while one reward term's
+    per-step mean is below its floor (demotions are not gated). Subclasses name the value it answers.
     """
 
     SIGNALS = ("push_survival", "episode_survival")
@@ -141,6 +150,7 @@ class SurvivalScale(Curriculum):
         if self.settle < 0:
             raise ValueError(f"curriculum {self.name}: settle_iterations={self.settle} must be >= 0")
         self._since_start = 0  # iterations of this process (a start or a resume); not saved
+        self.gate = checked_gate(self.name, cfg.get("gate"))
 
     def on_iteration_end(self, mean_reward: float, stats: dict | None = None) -> None:
         c = self.cfg
@@ -149,7 +159,8 @@ class SurvivalScale(Curriculum):
         self._since_start += 1
         if survival is not None and settled:
             if survival >= float(c.promote_at):
-                self.scale += float(c.step)
+                if gate_open(self.name, self.gate, stats):
+                    self.scale += float(c.step)
             elif c.get("demote_below") is not None and survival < float(c.demote_below):
                 self.scale -= float(c.step)
             self.scale = min(max(self.scale, float(c.start)), float(c.max))

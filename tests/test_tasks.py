@@ -137,6 +137,29 @@ def test_impulse_scale_grows_with_survival_shrinks_without_and_stays_in_range():
         build_curriculum(OmegaConf.merge(cfg, {"signal": "pushes"}))
 
 
+def test_impulse_scale_gate_holds_promotions_while_the_robot_does_not_walk():
+    """Session 20's balance policies stood still under growing pushes: with a lin_vel gate the pushes grow
+    only in iterations where the robot also tracked its speed command; demotions are not gated."""
+    assert compose_cfg("task=balance").curriculum.gate is None  # as before: survival alone
+    c = build_curriculum(OmegaConf.merge(curriculum("impulse_scale").cfg,
+                                         {"settle_iterations": 0, "gate": {"term": "lin_vel", "min_step_mean": 0.8}}))
+    cfg = c.cfg
+    st = lambda surv, v: {"push_survival": surv, "reward_term_step_mean": {"lin_vel": v, "heading": 4.0}}  # noqa: E731
+    c.on_iteration_end(0.0, st(1.0, 0.34))  # survives, stands: held
+    c.on_iteration_end(0.0, {"push_survival": 1.0})  # no term means: held
+    assert c.scale == pytest.approx(cfg.start)
+    c.on_iteration_end(0.0, st(1.0, 0.8))   # survives and walks: promoted
+    c.on_iteration_end(0.0, st(1.0, 1.5))
+    assert c.scale == pytest.approx(cfg.start + 2 * cfg.step)
+    c.on_iteration_end(0.0, st(0.0, 0.1))   # falls: demoted, gate or not
+    assert c.scale == pytest.approx(cfg.start + cfg.step) and c.iteration == 5
+    bad = build_curriculum(OmegaConf.merge(cfg, {"gate": {"term": "lin_vell", "min_step_mean": 0.8}}))
+    with pytest.raises(ValueError, match=r"impulse_scale: gate.term='lin_vell' is not a reward term.*'lin_vel'"):
+        bad.on_iteration_end(0.0, st(1.0, 0.9))
+    with pytest.raises(ValueError, match="impulse_scale: gate needs `term` and `min_step_mean`"):
+        build_curriculum(OmegaConf.merge(curriculum("impulse_scale").cfg, {"gate": {"min_step_mean": 0.8}}))
+
+
 @pytest.mark.parametrize("name, settle", [("impulse_scale", 20), ("drop_scale", 8)])
 def test_survival_curricula_settle_after_every_start_and_resume(name, settle):
     c = curriculum(name)

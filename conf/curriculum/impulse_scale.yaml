@@ -30,3 +30,9 @@ demote_below: 0.5     # push_survival; episode_survival: 0.25. null: never shrin
 # 0.90 -> 0.94 and 0.94 -> 0.96 on them. 20 leaves a margin of ~6 iterations.
 # 0: act on every iteration, as before session 13 (runs recorded without the key resume so).
 settle_iterations: 20
+# gate (ours, session 21; null = as before): promote only if the iteration's mean k·f per world-step of one
+# reward term is at least min_step_mean, e.g. {term: lin_vel, min_step_mean: 0.8} (k_v = 2: exp(-(ΔV)^2) >= 0.4,
+# ΔV <= 0.96 m/s; standing still against the 0.5-3 m/s commands earns ~0.34). Demotions are not gated.
+# Why: the shipped balance policies learned to stand still under the growing pushes (walked 0.00 m/s at 1 m/s
+# commanded, session 20): with the gate the pushes grow only while the robot walks at its command.
+gate: null
