@@ -1,13 +1,15 @@
 """Turn a training run folder into a small shipped policy: runs/zoo/<task>-<robot>/.
 
-    python scripts/make_zoo.py RUN_DIR [--zoo runs/zoo] [--note "trained on ..."] [--commit SHA]
+    python scripts/make_zoo.py RUN_DIR [--zoo runs/zoo] [--name NAME] [--note "trained on ..."] [--commit SHA]
 
 Writes `policy.pt` (actor and critic with their observation normalisers, plus the checkpoint's
 `infos`: observation layout, task, robot, stage, curriculum state; no optimizer state: ~1.6 MB; a
 valid rsl_rl checkpoint, so `init_from=runs/zoo/<task>-<robot>` fine-tunes from it),
 `config.yaml` (the run's resolved config, which evaluation reads for the robot and sim) and
 `manifest.json` (the run's manifest with `checkpoint: policy.pt` and a `zoo` block saying where it
-came from). `mode=eval` / `mode=play` then take `checkpoint=runs/zoo/<task>-<robot>`, and fall back to
+came from). `--name` replaces the folder name `<task>-<robot>` with `<task>-<robot>-NAME` (a second
+policy of one task and robot, e.g. `balance-widowx-walking`; the default-checkpoint fallback below
+finds `<task>-<robot>` only). `mode=eval` / `mode=play` then take `checkpoint=runs/zoo/<task>-<robot>`, and fall back to
 it by default when no finished run of that task and robot exists under `run_root`.
 """
 
@@ -28,6 +30,7 @@ def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("run_dir", type=Path)
     ap.add_argument("--zoo", type=Path, default=Path("runs/zoo"))
+    ap.add_argument("--name", default=None, help="suffix of the folder name: <task>-<robot>-NAME")
     ap.add_argument("--note", default="")
     ap.add_argument("--commit", default=None, help="git commit the run was trained with")
     args = ap.parse_args()
@@ -35,7 +38,8 @@ def main() -> None:
     ckpt_path = run_checkpoint(args.run_dir)
     ckpt = load_policy_checkpoint(ckpt_path)
     manifest = json.loads((args.run_dir / "manifest.json").read_text())
-    dest = args.zoo / f"{manifest['task']}-{manifest['robot']}"
+    dest = args.zoo / f"{manifest['task']}-{manifest['robot']}" if not args.name else \
+        args.zoo / f"{manifest['task']}-{manifest['robot']}-{args.name}"
     dest.mkdir(parents=True, exist_ok=True)
     infos = {k: v for k, v in (ckpt.get("infos") or {}).items() if k != "path"}
     policy = {"actor_state_dict": ckpt["actor_state_dict"], "critic_state_dict": ckpt["critic_state_dict"],
