@@ -1,6 +1,6 @@
 """Turn a training run folder into a small shipped policy: runs/zoo/<task>-<robot>/.
 
-    python scripts/make_zoo.py RUN_DIR [--zoo runs/zoo] [--name NAME] [--note "trained on ..."] [--commit SHA]
+    python scripts/make_zoo.py RUN_DIR [--zoo runs/zoo] [--name NAME] [--checkpoint model_K.pt] [--note "trained on ..."] [--commit SHA]
 
 Writes `policy.pt` (actor and critic with their observation normalisers, plus the checkpoint's
 `infos`: observation layout, task, robot, stage, curriculum state; no optimizer state: ~1.6 MB; a
@@ -9,7 +9,8 @@ valid rsl_rl checkpoint, so `init_from=runs/zoo/<task>-<robot>` fine-tunes from 
 `manifest.json` (the run's manifest with `checkpoint: policy.pt` and a `zoo` block saying where it
 came from). `--name` replaces the folder name `<task>-<robot>` with `<task>-<robot>-NAME` (a second
 policy of one task and robot, e.g. `balance-widowx-walking`; the default-checkpoint fallback below
-finds `<task>-<robot>` only). `mode=eval` / `mode=play` then take `checkpoint=runs/zoo/<task>-<robot>`, and fall back to
+finds `<task>-<robot>` only). `--checkpoint` ships that file of the run folder instead of the one the
+manifest names (e.g. two runs compared at equal iterations). `mode=eval` / `mode=play` then take `checkpoint=runs/zoo/<task>-<robot>`, and fall back to
 it by default when no finished run of that task and robot exists under `run_root`.
 """
 
@@ -31,11 +32,14 @@ def main() -> None:
     ap.add_argument("run_dir", type=Path)
     ap.add_argument("--zoo", type=Path, default=Path("runs/zoo"))
     ap.add_argument("--name", default=None, help="suffix of the folder name: <task>-<robot>-NAME")
+    ap.add_argument("--checkpoint", default=None, help="a checkpoint file of RUN_DIR (default: the run's own)")
     ap.add_argument("--note", default="")
     ap.add_argument("--commit", default=None, help="git commit the run was trained with")
     args = ap.parse_args()
 
-    ckpt_path = run_checkpoint(args.run_dir)
+    ckpt_path = run_checkpoint(args.run_dir) if args.checkpoint is None else args.run_dir / args.checkpoint
+    if not ckpt_path.is_file():
+        raise SystemExit(f"make_zoo: {ckpt_path} is not a checkpoint file of {args.run_dir}")
     ckpt = load_policy_checkpoint(ckpt_path)
     manifest = json.loads((args.run_dir / "manifest.json").read_text())
     dest = args.zoo / f"{manifest['task']}-{manifest['robot']}" if not args.name else \

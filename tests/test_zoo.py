@@ -20,7 +20,7 @@ ONE_EPISODE = {
 def test_the_zoo_ships_every_trained_policy():
     names = {p.name for p in ZOO}
     assert {"aerial-none", "aerial-widowx", "aerial-viperx", "balance-none", "balance-widowx", "turn-none", "turn-widowx",
-            "balance-widowx-locked", "turn-widowx-locked"} <= names
+            "balance-widowx-locked", "turn-widowx-locked", "balance-none-walking", "balance-widowx-walking"} <= names
     for folder in ZOO:
         assert (folder / "policy.pt").stat().st_size < 4e6  # small enough to ship
         assert (folder / "eval" / "metrics.json").is_file()  # shipped with its evaluation
@@ -61,3 +61,17 @@ def test_folder_eval_config_and_policy_load_a_shipped_folder(tmp_path):
         env.close()
     with pytest.raises(FileNotFoundError, match="no config.yaml"):
         folder_eval_config(tmp_path)
+
+
+@pytest.mark.parametrize("name, walks", [("balance-widowx-walking", True), ("balance-widowx", False)])
+def test_walking_balance_policy_walks_where_the_default_one_stands(name, walks, tmp_path, compose_cfg):
+    """Session 20: the default balance policies stand (0.00 m/s at 1 m/s commanded); session 21's
+    `-walking` ones walk. One push at 2.0 s, the speed measured over the 0.5 s before it."""
+    from tailwarp.eval import run_eval
+
+    cfg = compose_cfg("task=balance", "robot=widowx", "device=cpu", "mode=eval", f"checkpoint={REPO / 'runs' / 'zoo' / name}",
+                      f"out={tmp_path}")
+    one_push = {**ONE_EPISODE["balance"], "impulse_time_s": 2.0, "window_s": 0.2}
+    metrics = json.loads((run_eval(cfg, {"balance": one_push}) / "metrics.json").read_text())
+    speed = metrics["speed_before_impulse_mps_median"]
+    assert (speed > 0.5) if walks else (speed < 0.2), speed
