@@ -10,8 +10,9 @@ valid rsl_rl checkpoint, so `init_from=runs/zoo/<task>-<robot>` fine-tunes from 
 came from). `--name` replaces the folder name `<task>-<robot>` with `<task>-<robot>-NAME` (a second
 policy of one task and robot, e.g. `balance-widowx-walking`; the default-checkpoint fallback below
 finds `<task>-<robot>` only). `--checkpoint` ships that file of the run folder instead of the one the
-manifest names (e.g. two runs compared at equal iterations). `mode=eval` / `mode=play` then take `checkpoint=runs/zoo/<task>-<robot>`, and fall back to
-it by default when no finished run of that task and robot exists under `run_root`.
+manifest names (e.g. two runs compared at equal iterations). `mode=eval` / `mode=play` then take
+`checkpoint=runs/zoo/<task>-<robot>`, and fall back to it by default when no finished run of that task
+and robot exists under `run_root`.
 """
 
 from __future__ import annotations
@@ -42,8 +43,7 @@ def main() -> None:
         raise SystemExit(f"make_zoo: {ckpt_path} is not a checkpoint file of {args.run_dir}")
     ckpt = load_policy_checkpoint(ckpt_path)
     manifest = json.loads((args.run_dir / "manifest.json").read_text())
-    dest = args.zoo / f"{manifest['task']}-{manifest['robot']}" if not args.name else \
-        args.zoo / f"{manifest['task']}-{manifest['robot']}-{args.name}"
+    dest = args.zoo / (f"{manifest['task']}-{manifest['robot']}" + (f"-{args.name}" if args.name else ""))
     dest.mkdir(parents=True, exist_ok=True)
     infos = {k: v for k, v in (ckpt.get("infos") or {}).items() if k != "path"}
     policy = {"actor_state_dict": ckpt["actor_state_dict"], "critic_state_dict": ckpt["critic_state_dict"],

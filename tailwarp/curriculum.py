@@ -6,6 +6,7 @@ total reward (averaged over all worlds and the `num_steps_per_env` steps of the 
 - `episode_survival`: the fraction of the episodes that ended in the iteration by time-out;
 - `push_survival`: 1 − falls / pushes, falls = episodes ended by a failure, pushes = impulse pulses
   started in the iteration (clipped to [0, 1]);
+- `reward_term_step_mean`: each reward term's mean k·f per world-step of the iteration (what a `gate` reads);
 and answers with values the task uses:
 - `vx_mps`: the forward-speed command (replaces the task's sampled range), or absent;
 - `turn_window_steps`: the window in control steps in which the turn command is issued, or absent;
