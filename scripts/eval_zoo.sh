@@ -29,9 +29,9 @@ commands=(
   "$E task=balance checkpoint=[$Z/balance-none,$Z/balance-widowx] +eval.actions=sample out=$C/balance_sample"
   # each push's time drawn over 0.4 s (the same draws for every policy): at a fixed time all pushes meet one gait phase
   "$E task=balance checkpoint=[$Z/balance-none,$Z/balance-widowx,$Z/balance-widowx-locked] +eval.balance.impulse_spread_s=0.4 out=$C/balance_spread"
-  # the walking balance policies (session 21: trained from the walking turn policies; the ones above stand still)
-  "$E task=balance checkpoint=[$Z/balance-none-walking,$Z/balance-widowx-walking] out=$C/balance_walking"
-  "$E task=balance checkpoint=[$Z/balance-none-walking,$Z/balance-widowx-walking] +eval.balance.impulse_spread_s=0.4 out=$C/balance_walking_spread"
+  # the walking balance policies (session 22: trained on the GPU from the walking turn policies; the ones above stand still)
+  "$E task=balance checkpoint=[$Z/balance-none-walking,$Z/balance-widowx-walking,$Z/balance-widowx-locked-walking] out=$C/balance_walking"
+  "$E task=balance checkpoint=[$Z/balance-none-walking,$Z/balance-widowx-walking,$Z/balance-widowx-locked-walking] +eval.balance.impulse_spread_s=0.4 out=$C/balance_walking_spread"
   "$E task=turn stage=2 checkpoint=[$Z/turn-none,$Z/turn-widowx] out=$C/turn"
   "$E task=turn stage=2 checkpoint=[$Z/turn-none,$Z/turn-widowx,$Z/turn-widowx-locked] +eval.turn.repeats=8 +eval.turn.speeds_mps=[2.5,3.0,3.5,4.5] out=$C/turn_repeats"
   "$E task=turn stage=2 checkpoint=[$Z/turn-none,$Z/turn-widowx] +eval.turn.repeats=8 +eval.turn.speeds_mps=$T2 +eval.turn.turn_angle_deg=45 out=$C/turn_45deg"

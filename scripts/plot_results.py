@@ -5,7 +5,8 @@
 Bar panels, one bar per robot, ours beside the paper's where the paper gives a number:
 - aerial: max rotation toward upright in 0–0.5 s (`compare/aerial`), and landings;
 - balance: survival over the impulse grid, with mean and with sampled actions (`compare/balance`,
-  `compare/balance_sample`);
+  `compare/balance_sample`: the default policies, which stand still), and of the policies that walk
+  through the pushes (`compare/balance_walking`, the `balance-<robot>-walking` ones);
 - turn: the median push-out with each turn's command time drawn over the gait (`compare/turn_64_spread`,
   64 turns per speed, `eval.turn.command_spread_s` 0.4: at a fixed time all of a policy's turns start
   at one phase of its gait, and the phase alone moves the push-out by up to 0.5 m at 4.5 m/s, session
@@ -70,12 +71,16 @@ def panels(compare: Path) -> list[dict]:
             bars += [(r, "ours", 12 * m["success_rate"])] + _paper(r, "paper", PAPER["aerial"]["success_rate"], 12)
         out.append({"title": "aerial: landings on the feet (of 12 drops)", "ylabel": "drops", "bars": bars})
     mean, sample = load(compare, "balance"), load(compare, "balance_sample")
-    if mean:
+    walking = load(compare, "balance_walking")
+    if mean or walking:
         bars = []
-        for r, m in mean.items():
-            bars.append((r, "ours, mean actions", 100 * m["survival_rate"]))
+        for r in [r for r in ROBOTS if r in mean or r in walking]:
+            if r in mean:
+                bars.append((r, "ours, standing, mean actions", 100 * mean[r]["survival_rate"]))
             if r in sample:
-                bars.append((r, "ours, sampled actions", 100 * sample[r]["survival_rate"]))
+                bars.append((r, "ours, standing, sampled actions", 100 * sample[r]["survival_rate"]))
+            if r in walking:
+                bars.append((r, "ours, walking", 100 * walking[r]["survival_rate"]))
             bars += _paper(r, "paper", PAPER["balance"]["survival_rate"], 100)
         out.append({"title": "balance: survival over the impulse grid", "ylabel": "%", "bars": bars})
     spread = load(compare, "turn_64_spread")

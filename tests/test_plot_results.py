@@ -27,7 +27,9 @@ def test_bars_are_the_shipped_metrics_and_the_papers(tmp_path):
     assert rot[("viperx", "paper")] == PAPER["aerial"]["max_rotation_deg_0_5s"]["viperx"]
     sample = json.loads((COMPARE / "balance_sample" / "widowx" / "metrics.json").read_text())
     bal = dict(((g, s), v) for g, s, v in ps["balance:%"])
-    assert bal[("widowx", "ours, sampled actions")] == pytest.approx(100 * sample["survival_rate"])
+    assert bal[("widowx", "ours, standing, sampled actions")] == pytest.approx(100 * sample["survival_rate"])
+    walking = json.loads((COMPARE / "balance_walking" / "none" / "metrics.json").read_text())
+    assert bal[("none", "ours, walking")] == pytest.approx(100 * walking["survival_rate"])
     turn = json.loads((COMPARE / "turn_repeats" / "none" / "metrics.json").read_text())
     spread = json.loads((COMPARE / "turn_64_spread" / "widowx" / "metrics.json").read_text())
     over_gait = dict(((g, s), v) for g, s, v in ps["turn 135°, command over the gait:push-out (m)"])
@@ -52,7 +54,12 @@ def test_bars_are_the_shipped_metrics_and_the_papers(tmp_path):
     (tmp_path / "b" / "balance" / "widowx-locked").mkdir(parents=True)
     (tmp_path / "b" / "balance" / "widowx-locked" / "metrics.json").write_text(json.dumps({"survival_rate": 0.25}))
     (bars,) = [p["bars"] for p in pr.panels(tmp_path / "b")]
-    assert bars == [("widowx-locked", "ours, mean actions", 25.0)]
+    assert bars == [("widowx-locked", "ours, standing, mean actions", 25.0)]
+    # the walking policies alone still make the panel, with the paper's bar beside them
+    (tmp_path / "w" / "balance_walking" / "none").mkdir(parents=True)
+    (tmp_path / "w" / "balance_walking" / "none" / "metrics.json").write_text(json.dumps({"survival_rate": 0.4}))
+    (bars,) = [p["bars"] for p in pr.panels(tmp_path / "w")]
+    assert bars == [("none", "ours, walking", 40.0), ("none", "paper", 100 * PAPER["balance"]["survival_rate"]["none"])]
     # the friction bound drawn under the points uses the floor's friction every policy ran on
     assert scatter[0]["mu"] == OmegaConf.load(REPO / "conf" / "sim" / "default.yaml").floor_friction
     # every shipped episode lies above the bound (a point below it would mean a wrong metric or bound)

@@ -20,7 +20,8 @@ ONE_EPISODE = {
 def test_the_zoo_ships_every_trained_policy():
     names = {p.name for p in ZOO}
     assert {"aerial-none", "aerial-widowx", "aerial-viperx", "balance-none", "balance-widowx", "turn-none", "turn-widowx",
-            "balance-widowx-locked", "turn-widowx-locked", "balance-none-walking", "balance-widowx-walking"} <= names
+            "balance-widowx-locked", "turn-widowx-locked", "balance-none-walking", "balance-widowx-walking",
+            "balance-widowx-locked-walking"} <= names
     for folder in ZOO:
         assert (folder / "policy.pt").stat().st_size < 4e6  # small enough to ship
         assert (folder / "eval" / "metrics.json").is_file()  # shipped with its evaluation

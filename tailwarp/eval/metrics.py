@@ -39,6 +39,8 @@ __all__ = [
     "in_training_region",
     "survival_rate_in_training_region",
     "survival_by_magnitude",
+    "push_elevation_deg",
+    "survival_by_direction",
 ]
 
 
@@ -309,6 +311,35 @@ def survival_by_magnitude(impulses_Ns, survived_flags, band_Ns: float = 25.0) ->
     band = np.minimum(np.floor(mag / band_Ns + 1e-9).astype(int), n_bands - 1)
     return {f"{k * band_Ns:g}-{(k + 1) * band_Ns:g}": float(s[band == k].mean())
             for k in range(n_bands) if (band == k).any()}
+
+
+def push_elevation_deg(impulses_Ns) -> np.ndarray:
+    """Each impulse's elevation above the horizontal plane (degrees; +90 straight up, -90 straight down)."""
+    j = np.asarray(impulses_Ns, dtype=float).reshape(-1, 3)
+    return np.degrees(np.arctan2(j[:, 2], np.hypot(j[:, 0], j[:, 1])))
+
+
+def survival_by_direction(impulses_Ns, survived_flags, level_deg: float = 30.0,
+                          region_Ns: tuple[float, float] | None = (50.0, 100.0)) -> dict[str, dict[str, float]]:
+    """Survival per push direction: ``{"level" | "up" | "down": {"rate": r, "points": n}}``.
+
+    ``level``: elevation within ±``level_deg`` of the horizontal; ``up`` / ``down``: steeper, upward or
+    downward. Only impulses in ``region_Ns`` (``lo <= |J| <= hi``; ``None``: all of them) count. A
+    direction without grid points is left out. Why: an upward push of 50–100 N·s throws the robot
+    metres high and a downward one loads its legs past their torque, so the grid's survival mixes pushes
+    a robot can ride out with ones it cannot (scripts/balance_by_direction.py).
+    """
+    s = np.asarray(survived_flags, dtype=bool).reshape(-1)
+    j = np.asarray(impulses_Ns, dtype=float).reshape(-1, 3)
+    if j.shape[0] != s.shape[0]:
+        raise ValueError(f"{j.shape[0]} impulses but {s.shape[0]} survival flags")
+    if not 0.0 < level_deg < 90.0:
+        raise ValueError(f"level_deg must lie in (0, 90), got {level_deg}")
+    keep = in_training_region(j, region_Ns) if region_Ns is not None else np.ones(s.shape[0], dtype=bool)
+    e = push_elevation_deg(j)
+    sectors = {"level": np.abs(e) <= level_deg, "up": e > level_deg, "down": e < -level_deg}
+    return {name: {"rate": float(s[m & keep].mean()), "points": int((m & keep).sum())}
+            for name, m in sectors.items() if (m & keep).any()}
 
 
 def survival_rate_in_training_region(impulses_Ns, survived_flags,

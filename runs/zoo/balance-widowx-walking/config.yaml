@@ -1,14 +1,14 @@
 mode: train
-device: cpu
-num_envs: 256
+device: cuda
+num_envs: 4096
 max_iterations: 3000
-time_budget_s: 2400.0
-time_deadline_unix: null
+time_budget_s: 500.0
+time_deadline_unix: 1797294824.0
 env_compile: true
 arm_std_max: null
-spread_episode_starts: false
+spread_episode_starts: true
 seed: 0
-run_root: /work/main/runs_cpu20_balwalk
+run_root: /work/main/runs_balwalk
 init_from: null
 init_curriculum: fresh
 resume: true
@@ -223,7 +223,7 @@ curriculum:
   gate: null
 agent:
   num_steps_per_env: 24
-  save_interval: 50
+  save_interval: 25
   obs_groups:
     actor:
     - policy

@@ -1,0 +1,99 @@
+"""Balance survival and walking speed against training iteration, one line per run, from `mode=eval` outputs.
+
+    python scripts/plot_balance_checkpoints.py EVAL_DIR [EVAL_DIR ...] --out FIG.png [--csv points.csv] [--ref LABEL=RATE ...]
+
+Every `<label>/metrics.json` of the EVAL_DIRs (`mode=eval task=balance` with several checkpoints of
+several runs) is one point: its checkpoint's run (the folder holding `model_<k>.pt`, or holding its
+`policies/` folder: a pack of scripts/gpu/pack_runs.py) and iteration k. Runs are labelled
+`<robot folder> seed<s>` (e.g. `widowx-locked seed0`). Two panels: survival over the grid, and the
+median speed walked before the push (a policy that stops walking has not done the task). `--ref`
+draws a horizontal reference line on the survival panel, e.g. `--ref "paper, WidowX=0.815"`.
+`--csv` writes the points (run, iteration, survival, survival in 50–100 N·s, walked, checkpoint).
+"""
+
+from __future__ import annotations
+
+import argparse
+import csv
+import json
+import re
+import sys
+from pathlib import Path
+
+
+def checkpoint_point(metrics_path: Path) -> dict:
+    """Run label, iteration and the survival numbers of one balance metrics.json."""
+    m = json.loads(metrics_path.read_text())
+    if m.get("task") != "balance":
+        raise ValueError(f"{metrics_path}: not a balance evaluation (task {m.get('task')!r})")
+    ckpt = Path(m["checkpoint"])
+    it = re.fullmatch(r"model_(\d+)\.pt", ckpt.name)
+    if not it:
+        raise ValueError(f"{metrics_path}: checkpoint {ckpt} is not a model_<iteration>.pt of a run folder")
+    run = ckpt.parent.parent if ckpt.parent.name == "policies" else ckpt.parent
+    seed = re.search(r"seed(\d+)$", run.name)
+    label = f"{run.parent.parent.name} seed{seed.group(1)}" if seed else str(run)
+    return {"run": label, "iteration": int(it.group(1)), "survival": m["survival_rate"],
+            "survival_50_100": m["survival_rate_in_training_region"],
+            "walked_mps": m.get("speed_before_impulse_mps_median"), "checkpoint": str(ckpt)}
+
+
+def collect(eval_dirs: list[Path]) -> list[dict]:
+    files = [f for d in eval_dirs for f in sorted(Path(d).glob("*/metrics.json"))]
+    if not files:
+        raise FileNotFoundError(f"no <label>/metrics.json under {', '.join(map(str, eval_dirs))}")
+    return sorted((checkpoint_point(f) for f in files), key=lambda p: (p["run"], p["iteration"]))
+
+
+def parse_ref(text: str) -> tuple[str, float]:
+    label, sep, value = text.rpartition("=")
+    if not sep or not label:
+        raise argparse.ArgumentTypeError(f"--ref wants LABEL=RATE (a fraction), got {text!r}")
+    return label, float(value)
+
+
+def plot(points: list[dict], out: Path, refs: list[tuple[str, float]]) -> None:
+    import matplotlib.pyplot as plt
+
+    from tailwarp.eval.figures import save_figure  # sets the Agg backend
+
+    fig, (ax_s, ax_v) = plt.subplots(1, 2, figsize=(11, 4))
+    for k, run in enumerate(dict.fromkeys(p["run"] for p in points)):
+        mine = [p for p in points if p["run"] == run]
+        its = [p["iteration"] for p in mine]
+        ax_s.plot(its, [100 * p["survival"] for p in mine], "o-", color=f"C{k}", label=run)
+        ax_v.plot(its, [p["walked_mps"] for p in mine], "o-", color=f"C{k}", label=run)
+    for j, (label, rate) in enumerate(refs):
+        ax_s.axhline(100 * rate, ls="--", lw=1, color=f"C{j + 5}", label=label)
+    ax_s.set_ylabel("survival over the impulse grid (%)")
+    ax_v.set_ylabel("walked before the push (m/s)")
+    for ax in (ax_s, ax_v):
+        ax.set_xlabel("PPO iteration")
+        ax.grid(alpha=0.3)
+    ax_s.legend(fontsize=7)
+    save_figure(fig, out)
+
+
+def main(argv: list[str] | None = None) -> int:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("eval_dirs", nargs="+", type=Path)
+    ap.add_argument("--out", type=Path, required=True)
+    ap.add_argument("--csv", type=Path, default=None)
+    ap.add_argument("--ref", type=parse_ref, action="append", default=[])
+    args = ap.parse_args(argv)
+    points = collect(args.eval_dirs)
+    plot(points, args.out, args.ref)
+    if args.csv:
+        args.csv.parent.mkdir(parents=True, exist_ok=True)
+        with args.csv.open("w", newline="") as f:
+            w = csv.DictWriter(f, fieldnames=list(points[0]))
+            w.writeheader()
+            w.writerows(points)
+    for p in points:
+        print(f"{p['run']:>22} {p['iteration']:>5}  survival {100 * p['survival']:5.1f} %  walked {p['walked_mps']:.2f} m/s")
+    print(f"wrote {args.out}")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
