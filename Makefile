@@ -32,7 +32,7 @@ test: install
 
 # `make demo`: the shipped policies (runs/zoo/) on the CPU: the paper's 135° turns at 3.0-4.5 m/s with
 # and without the arm (push-out, trajectories figure), the aerial experiment for the three robots
-# (metrics, CSV, figure), the balance experiment with and without the arm (survival map), and videos
+# (metrics, CSV, figure), the balance experiment with and without the arm, walking through the pushes (survival map), and videos
 # of the ViperX drop and of the bare robot's 135° turn at 4.5 m/s, into runs/demo/. About 4 minutes on 2 cores.
 demo: install
 	$(PY) -m tailwarp mode=eval task=turn stage=2 device=cpu \

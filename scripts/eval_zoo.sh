@@ -23,15 +23,16 @@ commands=(
   "$E task=aerial checkpoint=[$Z/aerial-none,$Z/aerial-widowx,$Z/aerial-viperx] +eval.aerial.heights_m=[1.0,1.25,1.5] +eval.aerial.angles_deg=[45,60,75,90] out=$C/aerial_eased"
   # the paper's ranges on a finer grid (7 heights x 5 angles, 1.5-2.25 m x 90-120 deg): is a landing rate a grid's luck?
   "$E task=aerial checkpoint=[$Z/aerial-none,$Z/aerial-widowx,$Z/aerial-viperx] +eval.aerial.heights_m=[1.5,1.625,1.75,1.875,2.0,2.125,2.25] +eval.aerial.angles_deg=[90,97.5,105,112.5,120] out=$C/aerial_dense"
-  "$E task=balance checkpoint=[$Z/balance-none,$Z/balance-widowx,$Z/balance-widowx-locked] out=$C/balance"
+  "$E task=balance checkpoint=[$Z/balance-none-standing,$Z/balance-widowx-standing,$Z/balance-widowx-locked-standing] out=$C/balance"
   # walking at 2 m/s instead of 1: the locked-arm policy falls while walking at 1 m/s (9.2 % of the grid), at 0.5 / 2 / 3 m/s never
-  "$E task=balance checkpoint=[$Z/balance-none,$Z/balance-widowx,$Z/balance-widowx-locked] +eval.balance.speed_mps=2.0 out=$C/balance_2mps"
-  "$E task=balance checkpoint=[$Z/balance-none,$Z/balance-widowx] +eval.actions=sample out=$C/balance_sample"
+  "$E task=balance checkpoint=[$Z/balance-none-standing,$Z/balance-widowx-standing,$Z/balance-widowx-locked-standing] +eval.balance.speed_mps=2.0 out=$C/balance_2mps"
+  "$E task=balance checkpoint=[$Z/balance-none-standing,$Z/balance-widowx-standing] +eval.actions=sample out=$C/balance_sample"
   # each push's time drawn over 0.4 s (the same draws for every policy): at a fixed time all pushes meet one gait phase
-  "$E task=balance checkpoint=[$Z/balance-none,$Z/balance-widowx,$Z/balance-widowx-locked] +eval.balance.impulse_spread_s=0.4 out=$C/balance_spread"
-  # the walking balance policies (session 22: trained on the GPU from the walking turn policies; the ones above stand still)
-  "$E task=balance checkpoint=[$Z/balance-none-walking,$Z/balance-widowx-walking,$Z/balance-widowx-locked-walking] out=$C/balance_walking"
-  "$E task=balance checkpoint=[$Z/balance-none-walking,$Z/balance-widowx-walking,$Z/balance-widowx-locked-walking] +eval.balance.impulse_spread_s=0.4 out=$C/balance_walking_spread"
+  "$E task=balance checkpoint=[$Z/balance-none-standing,$Z/balance-widowx-standing,$Z/balance-widowx-locked-standing] +eval.balance.impulse_spread_s=0.4 out=$C/balance_spread"
+  # the default balance policies walk through the pushes (session 22: trained on the GPU from the walking turn policies);
+  # the -standing ones above (sessions 10-14) stand still when commanded to walk, and survive more pushes
+  "$E task=balance checkpoint=[$Z/balance-none,$Z/balance-widowx,$Z/balance-widowx-locked] out=$C/balance_walking"
+  "$E task=balance checkpoint=[$Z/balance-none,$Z/balance-widowx,$Z/balance-widowx-locked] +eval.balance.impulse_spread_s=0.4 out=$C/balance_walking_spread"
   "$E task=turn stage=2 checkpoint=[$Z/turn-none,$Z/turn-widowx] out=$C/turn"
   "$E task=turn stage=2 checkpoint=[$Z/turn-none,$Z/turn-widowx,$Z/turn-widowx-locked] +eval.turn.repeats=8 +eval.turn.speeds_mps=[2.5,3.0,3.5,4.5] out=$C/turn_repeats"
   "$E task=turn stage=2 checkpoint=[$Z/turn-none,$Z/turn-widowx] +eval.turn.repeats=8 +eval.turn.speeds_mps=$T2 +eval.turn.turn_angle_deg=45 out=$C/turn_45deg"
@@ -41,7 +42,8 @@ commands=(
   "$E task=turn stage=2 checkpoint=[$Z/turn-none,$Z/turn-widowx,$Z/turn-widowx-locked] +eval.turn.repeats=64 +eval.turn.speeds_mps=[3.0,4.5] +eval.turn.command_spread_s=0.4 out=$C/turn_64_spread"
   # the arm's motion or its mass? The arm held at its nominal pose, the legs the policy's (eval.hold_arm)
   "$E task=aerial checkpoint=[$Z/aerial-widowx,$Z/aerial-viperx] +eval.hold_arm=true out=$C/aerial_held_arm"
-  "$E task=balance checkpoint=$Z/balance-widowx +eval.hold_arm=true out=$C/balance_held_arm"
+  "$E task=balance checkpoint=$Z/balance-widowx-standing +eval.hold_arm=true out=$C/balance_held_arm"
+  "$E task=balance checkpoint=$Z/balance-widowx +eval.hold_arm=true out=$C/balance_walking_held_arm"
   "$E task=turn stage=2 checkpoint=$Z/turn-widowx +eval.turn.repeats=8 +eval.turn.speeds_mps=[2.5,3.0,3.5,4.5] +eval.hold_arm=true out=$C/turn_held_arm"
 )
 for policy in "$Z"/*-*/; do

@@ -8,7 +8,7 @@ valid rsl_rl checkpoint, so `init_from=runs/zoo/<task>-<robot>` fine-tunes from 
 `config.yaml` (the run's resolved config, which evaluation reads for the robot and sim) and
 `manifest.json` (the run's manifest with `checkpoint: policy.pt` and a `zoo` block saying where it
 came from). `--name` replaces the folder name `<task>-<robot>` with `<task>-<robot>-NAME` (a second
-policy of one task and robot, e.g. `balance-widowx-walking`; the default-checkpoint fallback below
+policy of one task and robot, e.g. `balance-widowx-standing`; the default-checkpoint fallback below
 finds `<task>-<robot>` only). `--checkpoint` ships that file of the run folder instead of the one the
 manifest names (e.g. two runs compared at equal iterations). `mode=eval` / `mode=play` then take
 `checkpoint=runs/zoo/<task>-<robot>`, and fall back to it by default when no finished run of that task

@@ -20,8 +20,8 @@ ONE_EPISODE = {
 def test_the_zoo_ships_every_trained_policy():
     names = {p.name for p in ZOO}
     assert {"aerial-none", "aerial-widowx", "aerial-viperx", "balance-none", "balance-widowx", "turn-none", "turn-widowx",
-            "balance-widowx-locked", "turn-widowx-locked", "balance-none-walking", "balance-widowx-walking",
-            "balance-widowx-locked-walking"} <= names
+            "balance-widowx-locked", "turn-widowx-locked", "balance-none-standing", "balance-widowx-standing",
+            "balance-widowx-locked-standing"} <= names
     for folder in ZOO:
         assert (folder / "policy.pt").stat().st_size < 4e6  # small enough to ship
         assert (folder / "eval" / "metrics.json").is_file()  # shipped with its evaluation
@@ -64,10 +64,11 @@ def test_folder_eval_config_and_policy_load_a_shipped_folder(tmp_path):
         folder_eval_config(tmp_path)
 
 
-@pytest.mark.parametrize("name, walks", [("balance-widowx-walking", True), ("balance-widowx", False)])
-def test_walking_balance_policy_walks_where_the_default_one_stands(name, walks, tmp_path, compose_cfg):
-    """Session 20: the default balance policies stand (0.00 m/s at 1 m/s commanded); session 21's
-    `-walking` ones walk. One push at 2.0 s, the speed measured over the 0.5 s before it."""
+@pytest.mark.parametrize("name, walks", [("balance-widowx", True), ("balance-widowx-standing", False)])
+def test_the_default_balance_policy_walks_where_the_standing_one_stands(name, walks, tmp_path, compose_cfg):
+    """Session 20: the balance policies of sessions 10-14 stand (0.00 m/s at 1 m/s commanded; shipped as
+    `-standing` since session 22); the default ones walk. One push at 2.0 s, the speed measured over the
+    0.5 s before it."""
     from tailwarp.eval import run_eval
 
     cfg = compose_cfg("task=balance", "robot=widowx", "device=cpu", "mode=eval", f"checkpoint={REPO / 'runs' / 'zoo' / name}",

@@ -1,16 +1,16 @@
 mode: train
 device: cuda
-num_envs: 8192
+num_envs: 4096
 max_iterations: 3000
-time_budget_s: 510.0
-time_deadline_unix: 1797223759.0
+time_budget_s: 500.0
+time_deadline_unix: 1797294824.0
 env_compile: true
 arm_std_max: null
-spread_episode_starts: false
+spread_episode_starts: true
 seed: 0
-run_root: /work/main/runs
+run_root: /work/main/runs_balwalk
 init_from: null
-init_curriculum: checkpoint
+init_curriculum: fresh
 resume: true
 checkpoint: null
 out: null
@@ -217,9 +217,10 @@ curriculum:
   max: 1.0
   step: 0.02
   signal: push_survival
-  promote_at: 0.7
+  promote_at: 0.8
   demote_below: 0.5
-  settle_iterations: 12
+  settle_iterations: 20
+  gate: null
 agent:
   num_steps_per_env: 24
   save_interval: 25

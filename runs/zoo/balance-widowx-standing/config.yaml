@@ -1,16 +1,16 @@
 mode: train
 device: cuda
-num_envs: 4096
+num_envs: 8192
 max_iterations: 3000
-time_budget_s: 500.0
-time_deadline_unix: 1797294824.0
+time_budget_s: 510.0
+time_deadline_unix: 1797223759.0
 env_compile: true
 arm_std_max: null
-spread_episode_starts: true
-seed: 0
-run_root: /work/main/runs_balwalk
+spread_episode_starts: false
+seed: 1
+run_root: /work/main/runs
 init_from: null
-init_curriculum: fresh
+init_curriculum: checkpoint
 resume: true
 checkpoint: null
 out: null
@@ -21,7 +21,7 @@ bench:
   train_logger: none
 robot:
   name: widowx
-  arm_locked: true
+  arm_locked: false
   mjcf: robots/minicheetah/minicheetah.xml
   legs:
     nominal:
@@ -217,10 +217,9 @@ curriculum:
   max: 1.0
   step: 0.02
   signal: push_survival
-  promote_at: 0.8
+  promote_at: 0.7
   demote_below: 0.5
-  settle_iterations: 20
-  gate: null
+  settle_iterations: 12
 agent:
   num_steps_per_env: 24
   save_interval: 25

@@ -1,16 +1,16 @@
 mode: train
 device: cuda
-num_envs: 4096
+num_envs: 8192
 max_iterations: 3000
-time_budget_s: 500.0
-time_deadline_unix: 1797294824.0
+time_budget_s: 510.0
+time_deadline_unix: 1797223759.0
 env_compile: true
 arm_std_max: null
-spread_episode_starts: true
+spread_episode_starts: false
 seed: 0
-run_root: /work/main/runs_balwalk
+run_root: /work/main/runs
 init_from: null
-init_curriculum: fresh
+init_curriculum: checkpoint
 resume: true
 checkpoint: null
 out: null
@@ -20,8 +20,8 @@ bench:
   train_iterations: 5
   train_logger: none
 robot:
-  name: none
-  arm_locked: false
+  name: widowx
+  arm_locked: true
   mjcf: robots/minicheetah/minicheetah.xml
   legs:
     nominal:
@@ -41,7 +41,55 @@ robot:
     damping: 0.01
     frictionloss: 0.2
     shank_collision_end_m: 0.115
-  arm: null
+  arm:
+    mjcf: robots/widowx250s/widowx250s.xml
+    total_mass_kg: 2.35
+    mount:
+      pos:
+      - 0.062
+      - 0.0
+      - 0.049
+      euler:
+      - 0.0
+      - 0.0
+      - 0.0
+    nominal:
+      waist: 0.0
+      shoulder: -1.55
+      elbow: 1.3
+      forearm_roll: 0.0
+      wrist_angle: 1.0
+      wrist_rotate: 0.0
+    kp: 17.0
+    kd: 0.4
+    torque_limit:
+      waist: 4.1
+      shoulder: 8.2
+      elbow: 8.2
+      forearm_roll: 4.1
+      wrist_angle: 4.1
+      wrist_rotate: 1.5
+    dynamics: ideal
+    dynamics_sets:
+      ideal:
+        armature: 0.01
+        damping: 0.1
+      servo:
+        armature:
+          waist: 0.045
+          shoulder: 0.09
+          elbow: 0.09
+          forearm_roll: 0.045
+          wrist_angle: 0.045
+          wrist_rotate: 0.02
+        damping:
+          waist: 0.85
+          shoulder: 1.7
+          elbow: 1.7
+          forearm_roll: 0.85
+          wrist_angle: 0.85
+          wrist_rotate: 0.23
+    frictionloss: 0.1
 task:
   rewards:
     general:
@@ -169,10 +217,9 @@ curriculum:
   max: 1.0
   step: 0.02
   signal: push_survival
-  promote_at: 0.8
+  promote_at: 0.7
   demote_below: 0.5
-  settle_iterations: 20
-  gate: null
+  settle_iterations: 12
 agent:
   num_steps_per_env: 24
   save_interval: 25
