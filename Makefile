@@ -32,8 +32,9 @@ test: install
 
 # `make demo`: the shipped policies (runs/zoo/) on the CPU: the paper's 135° turns at 3.0-4.5 m/s with
 # and without the arm (push-out, trajectories figure), the aerial experiment for the three robots
-# (metrics, CSV, figure), the balance experiment with and without the arm, walking through the pushes (survival map), and videos
-# of the ViperX drop and of the bare robot's 135° turn at 4.5 m/s, into runs/demo/. About 4 minutes on 2 cores.
+# (metrics, CSV, figure), the balance experiment with and without the arm, walking through the pushes
+# (survival map), and videos of the ViperX drop, of the bare robot's 135° turn at 4.5 m/s and of the
+# WidowX robot walking through a 75 N·s push, into runs/demo/. About 5 minutes on 2 cores (4.5 measured).
 demo: install
 	$(PY) -m tailwarp mode=eval task=turn stage=2 device=cpu \
 	  'checkpoint=[runs/zoo/turn-none,runs/zoo/turn-widowx]' out=runs/demo/turn
@@ -43,7 +44,8 @@ demo: install
 	  'checkpoint=[runs/zoo/balance-none,runs/zoo/balance-widowx]' out=runs/demo/balance
 	$(PY) -m tailwarp mode=play task=aerial robot=viperx device=cpu out=runs/demo/play
 	$(PY) -m tailwarp mode=play task=turn robot=none stage=2 device=cpu out=runs/demo/play
-	@echo "figures, metrics and videos: runs/demo/ (turn/, aerial/ and balance/: results.md and figures; play/aerial_viperx.mp4, play/turn_none.mp4)"
+	$(PY) -m tailwarp mode=play task=balance robot=widowx device=cpu out=runs/demo/play
+	@echo "figures, metrics and videos: runs/demo/ (turn/, aerial/ and balance/: results.md and figures; play/aerial_viperx.mp4, play/turn_none.mp4, play/balance_widowx.mp4)"
 
 # `make zoo-eval`: every evaluation behind README "Results" again, from runs/zoo/ (CPU, ~10 minutes on 2 cores).
 zoo-eval: install
