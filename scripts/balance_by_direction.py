@@ -1,6 +1,6 @@
 """Balance survival by push direction, from `mode=eval task=balance` outputs, and what a vertical push does.
 
-    python scripts/balance_by_direction.py EVAL_DIR [EVAL_DIR ...] [--level-deg 30] [--all] [--out table.md]
+    python scripts/balance_by_direction.py EVAL_DIR [EVAL_DIR ...] [--level-deg 30] [--all] [--pulse-s S] [--out table.md]
 
 EVAL_DIR is a `mode=eval task=balance` output (`<label>/metrics.json` per checkpoint, or a single
 checkpoint's folder holding `metrics.json`). For every checkpoint: its survival over the grid and,
@@ -8,7 +8,8 @@ inside the training region 50–100 N·s (`--all`: the whole grid), per directio
 (within ±`--level-deg` of the horizontal), `up` and `down` (tailwarp.eval.metrics.survival_by_direction).
 
 Then, per robot of the checkpoints, what a push straight up does to the robot as a free body: its
-velocity change (J − m·g·τ)/m over the pulse τ of conf/task/balance.yaml, and how high that throws
+velocity change (J − m·g·τ)/m over the pulse τ (`--pulse-s`, default conf/task/balance.yaml's
+`events.impulse.duration_s`: pass the one the evaluation ran with), and how high that throws
 the trunk, v²/2g (mass from the robot's model). Why: the grid's survival mixes level pushes a walking
 robot can ride out with vertical ones that throw it a metre or more (session 22); a comparison of robots
 should say which it is made of. The heavier robot takes a smaller velocity change from the same push.
@@ -77,6 +78,7 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("eval_dirs", nargs="+", type=Path)
     ap.add_argument("--level-deg", type=float, default=30.0, help="a push within this elevation of the horizontal is level")
     ap.add_argument("--all", action="store_true", help="every grid point, not only the training region 50-100 N·s")
+    ap.add_argument("--pulse-s", type=float, default=None, help="the pulse length of the pushes (default: the balance task's)")
     ap.add_argument("--out", type=Path, default=None, help="also write the tables to this markdown file")
     args = ap.parse_args(argv)
     region = None if args.all else (50.0, 100.0)
@@ -92,7 +94,9 @@ def main(argv: list[str] | None = None) -> int:
             cells = [f"{pct(by[k]['rate'])} ({by[k]['points']})" if k in by else "–" for k in SECTORS]
             lines.append(f"| {d} | {f.parent.name} | {robot} | {pct(float(s.mean()))} | " + " | ".join(cells) + " |")
             robots.append(robot)
-    pulse = float(OmegaConf.load(REPO / "conf" / "task" / "balance.yaml").events.impulse.duration_s)
+    pulse = args.pulse_s if args.pulse_s is not None else float(OmegaConf.load(REPO / "conf" / "task" / "balance.yaml").events.impulse.duration_s)
+    if pulse <= 0:
+        raise ValueError(f"--pulse-s must be positive, got {pulse}")
     lines += ["", f"A push straight up, the robot as a free body (pulse {pulse:g} s): velocity change; rise of the trunk", "",
               "| robot | mass | 50 N·s | 75 N·s | 100 N·s |", "|---|---|---|---|---|"]
     for robot in dict.fromkeys(robots):

@@ -55,6 +55,11 @@ def test_the_script_tables_every_checkpoint_of_an_evaluation(tmp_path, capsys):
     assert out == (tmp_path / "t.md").read_text()
     assert "| none | none | 60.0 % | 50.0 % (2) | 0.0 % (1) | 100.0 % (1) |" in out
     assert out.count("m/s; ") == 6  # straight-up pushes of 50 / 75 / 100 N·s for both robots
+    assert "(pulse 0.1 s)" in out  # the balance task's pulse by default
+    assert bd.main([str(tmp_path / "ev"), "--pulse-s", "0.3"]) == 0
+    assert "(pulse 0.3 s)" in capsys.readouterr().out
+    with pytest.raises(ValueError, match="--pulse-s must be positive"):
+        bd.main([str(tmp_path / "ev"), "--pulse-s", "0"])
 
 
 def test_the_script_names_what_it_cannot_read(tmp_path):

@@ -245,6 +245,18 @@ def test_mode_eval_fresh_policy_writes_every_file(tmp_path, compose_cfg, task):
         assert len(m["grid"]) == 7  # (y, z) in {-100, 0, 100}^2 within |J| <= 100, plus x = +-100
         assert all(set(g) == {"impulse_Ns", "survived"} for g in m["grid"])
         assert 0.0 <= m["survival_rate"] <= 1.0
+        assert "impulse_pulse_s" not in md  # the task's own pulse: the records stay as they were
+
+
+def test_a_balance_evaluation_with_another_pulse_length_says_so(tmp_path, compose_cfg):
+    """The paper gives no pulse length; an evaluation run with another one than the task's records it."""
+    from tailwarp.eval import run_eval
+
+    cfg = compose_cfg("task=balance", "robot=none", "device=cpu", "mode=eval", f"out={tmp_path / 'eval'}",
+                      "task.events.impulse.duration_s=0.3")
+    cfg.checkpoint = str(fresh_checkpoint(cfg, tmp_path / "run" / "model_0.pt"))
+    out = run_eval(cfg, {"balance": {**SMALL["balance"], "window_s": 0.5}})
+    assert '"impulse_pulse_s": 0.3' in (out / "results.md").read_text()
 
 
 def test_mode_eval_several_checkpoints_one_figure(tmp_path, compose_cfg):

@@ -189,6 +189,10 @@ def evaluate_checkpoint(cfg, path: Path, settings: EvalSettings, device: str, la
                     "seed": seed, "device": device, "terminations_disabled": disabled}
     if settings.hold_arm:  # recorded only when on, so the default records stay as they were
         rec.protocol["hold_arm"] = True
+    if task == "balance":  # the push's pulse length, recorded (like hold_arm) only when not the task's own
+        pulse = float(cfg_get(ecfg, "task.events.impulse.duration_s", 0.0))
+        if pulse != float(OmegaConf.load(_conf_dir() / "task" / "balance.yaml").events.impulse.duration_s):
+            rec.protocol["impulse_pulse_s"] = pulse
     rec.outcome = info
     if info.get("diverged_worlds"):
         warnings.warn(f"{path}: the simulation of {info['diverged_worlds']} of {info['worlds']} worlds diverged; "
