@@ -5,7 +5,8 @@
 Every `<label>/metrics.json` of the EVAL_DIRs (`mode=eval task=balance` with several checkpoints of
 several runs) is one point: its checkpoint's run (the folder holding `model_<k>.pt`, or holding its
 `policies/` folder: a pack of scripts/gpu/pack_runs.py) and iteration k. Runs are labelled
-`<robot folder> seed<s>` (e.g. `widowx-locked seed0`). Two panels: survival over the grid, and the
+`<robot folder> <run folder>` (e.g. `widowx-locked 20261215-001113-seed0`): copies of one run (its pack
+unpacked elsewhere) share a line, two runs of one robot and seed do not. Two panels: survival over the grid, and the
 median speed walked before the push (a policy that stops walking has not done the task). `--ref`
 draws a horizontal reference line on the survival panel, e.g. `--ref "paper, WidowX=0.815"`.
 `--csv` writes the points (run, iteration, survival, survival in 50–100 N·s, walked, checkpoint).
@@ -31,9 +32,7 @@ def checkpoint_point(metrics_path: Path) -> dict:
     if not it:
         raise ValueError(f"{metrics_path}: checkpoint {ckpt} is not a model_<iteration>.pt of a run folder")
     run = ckpt.parent.parent if ckpt.parent.name == "policies" else ckpt.parent
-    seed = re.search(r"seed(\d+)$", run.name)
-    label = f"{run.parent.parent.name} seed{seed.group(1)}" if seed else str(run)
-    return {"run": label, "iteration": int(it.group(1)), "survival": m["survival_rate"],
+    return {"run": f"{run.parent.parent.name} {run.name}", "iteration": int(it.group(1)), "survival": m["survival_rate"],
             "survival_50_100": m["survival_rate_in_training_region"],
             "walked_mps": m.get("speed_before_impulse_mps_median"), "checkpoint": str(ckpt)}
 
@@ -47,9 +46,13 @@ def collect(eval_dirs: list[Path]) -> list[dict]:
 
 def parse_ref(text: str) -> tuple[str, float]:
     label, sep, value = text.rpartition("=")
-    if not sep or not label:
-        raise argparse.ArgumentTypeError(f"--ref wants LABEL=RATE (a fraction), got {text!r}")
-    return label, float(value)
+    try:
+        rate = float(value)
+    except ValueError:
+        rate = float("nan")
+    if not sep or not label or not 0.0 <= rate <= 1.0:
+        raise argparse.ArgumentTypeError(f"--ref wants LABEL=RATE with RATE a fraction in [0, 1], got {text!r}")
+    return label, rate
 
 
 def plot(points: list[dict], out: Path, refs: list[tuple[str, float]]) -> None:
@@ -63,8 +66,8 @@ def plot(points: list[dict], out: Path, refs: list[tuple[str, float]]) -> None:
         its = [p["iteration"] for p in mine]
         ax_s.plot(its, [100 * p["survival"] for p in mine], "o-", color=f"C{k}", label=run)
         ax_v.plot(its, [p["walked_mps"] for p in mine], "o-", color=f"C{k}", label=run)
-    for j, (label, rate) in enumerate(refs):
-        ax_s.axhline(100 * rate, ls="--", lw=1, color=f"C{j + 5}", label=label)
+    for j, (label, rate) in enumerate(refs):  # grey, one dash pattern each: not a run's colour
+        ax_s.axhline(100 * rate, ls=(0, (4 + 2 * j, 2 + j)), lw=1, color="0.35", label=label)
     ax_s.set_ylabel("survival over the impulse grid (%)")
     ax_v.set_ylabel("walked before the push (m/s)")
     for ax in (ax_s, ax_v):
@@ -90,7 +93,8 @@ def main(argv: list[str] | None = None) -> int:
             w.writeheader()
             w.writerows(points)
     for p in points:
-        print(f"{p['run']:>22} {p['iteration']:>5}  survival {100 * p['survival']:5.1f} %  walked {p['walked_mps']:.2f} m/s")
+        walked = "–" if p["walked_mps"] is None else f"{p['walked_mps']:.2f} m/s"  # older metrics lack it
+        print(f"{p['run']:>40} {p['iteration']:>5}  survival {100 * p['survival']:5.1f} %  walked {walked}")
     print(f"wrote {args.out}")
     return 0
 

@@ -5,7 +5,7 @@
 Bar panels, one bar per robot, ours beside the paper's where the paper gives a number:
 - aerial: max rotation toward upright in 0–0.5 s (`compare/aerial`), and landings;
 - balance: survival over the impulse grid, with mean and with sampled actions (`compare/balance`,
-  `compare/balance_sample`: the default policies, which stand still), and of the policies that walk
+  `compare/balance_sample`: the `balance-<robot>-standing` policies, which stand still), and of the policies that walk
   through the pushes (`compare/balance_walking`, the default `balance-<robot>` ones since session 22);
 - turn: the median push-out with each turn's command time drawn over the gait (`compare/turn_64_spread`,
   64 turns per speed, `eval.turn.command_spread_s` 0.4: at a fixed time all of a policy's turns start

@@ -25,8 +25,9 @@ def test_pushes_fall_in_the_sector_of_their_elevation():
     # the weak push counts only over the whole grid; a narrower level band moves the 20° push to `up`
     assert M.survival_by_direction(J, S, region_Ns=None)["level"] == {"rate": 2 / 3, "points": 3}
     assert M.survival_by_direction(J, S, level_deg=10.0)["up"] == {"rate": 0.0, "points": 2}
-    # a direction without points is left out
+    # a direction without points is left out; no push has no direction
     assert set(M.survival_by_direction(J[:2], S[:2])) == {"level"}
+    assert M.survival_by_direction(np.zeros((1, 3)), [True], region_Ns=None) == {}
 
 
 def test_bad_input_is_refused():
@@ -37,9 +38,11 @@ def test_bad_input_is_refused():
 
 
 def test_a_push_straight_up_throws_a_free_body():
+    # 10 kg, 50 N·s over 0.1 s: 500 N against 98.1 N of weight, 4.019 m/s at the end of the pulse,
+    # 0.201 m risen during it and 0.823 m after it
     dv, rise = bd.straight_up(10.0, 50.0, 0.1)
-    assert dv == pytest.approx((50.0 - 10.0 * 9.81 * 0.1) / 10.0)
-    assert rise == pytest.approx(dv**2 / (2 * 9.81))
+    assert dv == pytest.approx(4.019, abs=1e-3)
+    assert rise == pytest.approx(1.024, abs=1e-3)
     assert bd.straight_up(10.0, 5.0, 0.1) == (0.0, 0.0)  # less than gravity takes over the pulse: no lift
     # the arm's mass makes the WidowX robot heavier, so the same push throws it less high
     assert bd.robot_mass_kg("widowx") > bd.robot_mass_kg("none") > 5.0
@@ -55,9 +58,16 @@ def test_the_script_tables_every_checkpoint_of_an_evaluation(tmp_path, capsys):
     assert out == (tmp_path / "t.md").read_text()
     assert "| none | none | 60.0 % | 50.0 % (2) | 0.0 % (1) | 100.0 % (1) |" in out
     assert out.count("m/s; ") == 6  # straight-up pushes of 50 / 75 / 100 N·s for both robots
-    assert "(pulse 0.1 s)" in out  # the balance task's pulse by default
+    assert out.count("| 0.1 s | ") == 2  # the balance task's pulse by default
     assert bd.main([str(tmp_path / "ev"), "--pulse-s", "0.3"]) == 0
-    assert "(pulse 0.3 s)" in capsys.readouterr().out
+    assert capsys.readouterr().out.count("| 0.3 s | ") == 2
+    # an evaluation run with another pulse says so in its metrics.json, and the table follows it
+    (tmp_path / "ev5" / "none").mkdir(parents=True)
+    (tmp_path / "ev5" / "none" / "metrics.json").write_text(json.dumps(
+        {"task": "balance", "robot": "none", "grid": grid, "impulse_pulse_s": 0.5}))
+    assert bd.main([str(tmp_path / "ev"), str(tmp_path / "ev5")]) == 0
+    out = capsys.readouterr().out
+    assert out.count("| 0.1 s | ") == 2 and out.count("| 0.5 s | ") == 1
     with pytest.raises(ValueError, match="--pulse-s must be positive"):
         bd.main([str(tmp_path / "ev"), "--pulse-s", "0"])
 

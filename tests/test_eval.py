@@ -257,6 +257,15 @@ def test_a_balance_evaluation_with_another_pulse_length_says_so(tmp_path, compos
     cfg.checkpoint = str(fresh_checkpoint(cfg, tmp_path / "run" / "model_0.pt"))
     out = run_eval(cfg, {"balance": {**SMALL["balance"], "window_s": 0.5}})
     assert '"impulse_pulse_s": 0.3' in (out / "results.md").read_text()
+    assert json.loads((out / "metrics.json").read_text())["impulse_pulse_s"] == pytest.approx(0.3)
+
+
+def test_the_recorded_pulse_is_the_one_applied():
+    from tailwarp.eval.evaluate import applied_pulse_s
+
+    assert applied_pulse_s(0.11, 0.02) == pytest.approx(0.12)  # whole control steps, as the event applies it
+    assert applied_pulse_s(0.001, 0.02) == pytest.approx(0.02)  # at least one step
+    assert applied_pulse_s(None, 0.02) is None
 
 
 def test_mode_eval_several_checkpoints_one_figure(tmp_path, compose_cfg):

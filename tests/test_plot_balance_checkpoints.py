@@ -12,11 +12,12 @@ from envtools import load_script
 pb = load_script("plot_balance_checkpoints")
 
 
-def _metrics(folder, checkpoint, survival, task="balance"):
+def _metrics(folder, checkpoint, survival, task="balance", walked=0.9):
     folder.mkdir(parents=True)
-    (folder / "metrics.json").write_text(json.dumps({
-        "task": task, "checkpoint": checkpoint, "survival_rate": survival,
-        "survival_rate_in_training_region": survival / 2, "speed_before_impulse_mps_median": 0.9}))
+    m = {"task": task, "checkpoint": checkpoint, "survival_rate": survival, "survival_rate_in_training_region": survival / 2}
+    if walked is not None:  # metrics written before session 20 lack the speed walked
+        m["speed_before_impulse_mps_median"] = walked
+    (folder / "metrics.json").write_text(json.dumps(m))
 
 
 def test_points_are_grouped_by_run_and_ordered_by_iteration(tmp_path):
@@ -24,17 +25,22 @@ def test_points_are_grouped_by_run_and_ordered_by_iteration(tmp_path):
     _metrics(tmp_path / "a" / "late", f"{run}/model_658.pt", 0.40)
     _metrics(tmp_path / "b" / "early", f"{run}/policies/model_150.pt", 0.25)  # a pack's policy: the same run
     _metrics(tmp_path / "b" / "bare", "/r/runs_x/balance/none/stage1/20261215-001042-seed1/model_696.pt", 0.36)
+    _metrics(tmp_path / "b" / "copy", "/r/.unpack/runs_x/balance/widowx-locked/stage1/20261215-001113-seed0/model_403.pt", 0.3)
+    # another run of the same robot and seed is another line
+    _metrics(tmp_path / "b" / "other", "/r/runs_y/balance/none/stage1/20261216-000000-seed1/model_10.pt", 0.1, walked=None)
     points = pb.collect([tmp_path / "a", tmp_path / "b"])
+    lr = "widowx-locked 20261215-001113-seed0"
     assert [(p["run"], p["iteration"], p["survival"]) for p in points] == [
-        ("none seed1", 696, 0.36), ("widowx-locked seed0", 150, 0.25), ("widowx-locked seed0", 658, 0.40)]
+        ("none 20261215-001042-seed1", 696, 0.36), ("none 20261216-000000-seed1", 10, 0.1),
+        (lr, 150, 0.25), (lr, 403, 0.3), (lr, 658, 0.40)]
     assert pb.main([str(tmp_path / "a"), str(tmp_path / "b"), "--out", str(tmp_path / "f.png"),
                     "--csv", str(tmp_path / "p.csv"), "--ref", "paper, WidowX=0.815"]) == 0
     assert (tmp_path / "f.png").stat().st_size > 10_000
     rows = list(csv.DictReader((tmp_path / "p.csv").open()))
-    assert [(r["run"], r["iteration"], r["survival_50_100"]) for r in rows][0] == ("none seed1", "696", "0.18")
+    assert [(r["run"], r["iteration"], r["survival_50_100"]) for r in rows][0] == ("none 20261215-001042-seed1", "696", "0.18")
 
 
-def test_bad_input_is_named(tmp_path):
+def test_bad_input_is_named(tmp_path, capsys):
     with pytest.raises(FileNotFoundError, match="no <label>/metrics.json"):
         pb.collect([tmp_path])
     _metrics(tmp_path / "t" / "x", "/r/model_5.pt", 0.1, task="turn")
@@ -43,5 +49,7 @@ def test_bad_input_is_named(tmp_path):
     _metrics(tmp_path / "z" / "x", "/r/runs/zoo/balance-none/policy.pt", 0.1)
     with pytest.raises(ValueError, match="not a model_<iteration>.pt"):
         pb.collect([tmp_path / "z"])
-    with pytest.raises(SystemExit):
-        pb.main([str(tmp_path / "z"), "--out", str(tmp_path / "f.png"), "--ref", "no-rate"])
+    for bad in ("no-rate", "paper=81.5"):  # a percentage where a fraction is wanted
+        with pytest.raises(SystemExit):
+            pb.main([str(tmp_path / "z"), "--out", str(tmp_path / "f.png"), "--ref", bad])
+        assert "RATE a fraction in [0, 1]" in capsys.readouterr().err

@@ -91,6 +91,14 @@ def checkpoint_config(cfg, path: Path, ckpt: dict):
     return cfg
 
 
+def applied_pulse_s(duration_s, control_dt_s: float) -> float | None:
+    """The pulse the impulse event applies: ``duration_s`` rounded to whole control steps, at least one
+    (tailwarp/tasks/events.py); ``None`` without a duration."""
+    if duration_s is None or not control_dt_s:
+        return None
+    return round(max(1, int(round(float(duration_s) / control_dt_s))) * control_dt_s, 9)
+
+
 def robot_label(cfg) -> str:
     name = str(cfg_get(cfg, "robot.name", "?"))
     return name + "-locked" if bool(cfg_get(cfg, "robot.arm_locked", False)) else name
@@ -190,8 +198,10 @@ def evaluate_checkpoint(cfg, path: Path, settings: EvalSettings, device: str, la
     if settings.hold_arm:  # recorded only when on, so the default records stay as they were
         rec.protocol["hold_arm"] = True
     if task == "balance":  # the push's pulse length, recorded (like hold_arm) only when not the task's own
-        pulse = float(cfg_get(ecfg, "task.events.impulse.duration_s", 0.0))
-        if pulse != float(OmegaConf.load(_conf_dir() / "task" / "balance.yaml").events.impulse.duration_s):
+        pulse = applied_pulse_s(cfg_get(ecfg, "task.events.impulse.duration_s"), rec.protocol["control_dt_s"])
+        own = applied_pulse_s(OmegaConf.load(_conf_dir() / "task" / "balance.yaml").events.impulse.duration_s,
+                              rec.protocol["control_dt_s"])
+        if pulse is not None and pulse != own:
             rec.protocol["impulse_pulse_s"] = pulse
     rec.outcome = info
     if info.get("diverged_worlds"):

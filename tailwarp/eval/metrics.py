@@ -324,7 +324,7 @@ def survival_by_direction(impulses_Ns, survived_flags, level_deg: float = 30.0,
     """Survival per push direction: ``{"level" | "up" | "down": {"rate": r, "points": n}}``.
 
     ``level``: elevation within ±``level_deg`` of the horizontal; ``up`` / ``down``: steeper, upward or
-    downward. Only impulses in ``region_Ns`` (``lo <= |J| <= hi``; ``None``: all of them) count. A
+    downward. Only impulses in ``region_Ns`` (``lo <= |J| <= hi``; ``None``: all but the zero one) count. A
     direction without grid points is left out. Why: an upward push of 50–100 N·s throws the robot
     metres high and a downward one loads its legs past their torque, so the grid's survival mixes pushes
     a robot can ride out with ones it cannot (scripts/balance_by_direction.py).
@@ -336,6 +336,7 @@ def survival_by_direction(impulses_Ns, survived_flags, level_deg: float = 30.0,
     if not 0.0 < level_deg < 90.0:
         raise ValueError(f"level_deg must lie in (0, 90), got {level_deg}")
     keep = in_training_region(j, region_Ns) if region_Ns is not None else np.ones(s.shape[0], dtype=bool)
+    keep &= np.linalg.norm(j, axis=-1) > 1e-9  # no push, no direction
     e = push_elevation_deg(j)
     sectors = {"level": np.abs(e) <= level_deg, "up": e > level_deg, "down": e < -level_deg}
     return {name: {"rate": float(s[m & keep].mean()), "points": int((m & keep).sum())}

@@ -115,6 +115,8 @@ def metrics_dict(rec: EvalRecord) -> dict:
         # still survives pushes it was never asked to take while walking
         speeds = [p.speed_before_mps for p in rec.balance if p.speed_before_mps is not None and math.isfinite(p.speed_before_mps)]
         out["speed_before_impulse_mps_median"] = float(np.median(speeds)) if speeds else math.nan
+        if (rec.protocol or {}).get("impulse_pulse_s") is not None:  # only when not the task's own pulse
+            out["impulse_pulse_s"] = float(rec.protocol["impulse_pulse_s"])
     else:
         raise ValueError(f"unknown task {rec.task!r}; expected turn, aerial or balance")
     return _clean(out)
