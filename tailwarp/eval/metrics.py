@@ -326,8 +326,8 @@ def survival_by_direction(impulses_Ns, survived_flags, level_deg: float = 30.0,
     ``level``: elevation within ±``level_deg`` of the horizontal; ``up`` / ``down``: steeper, upward or
     downward. Only impulses in ``region_Ns`` (``lo <= |J| <= hi``; ``None``: all but the zero one) count. A
     direction without grid points is left out. Why: an upward push of 50–100 N·s throws the robot
-    metres high and a downward one loads its legs past their torque, so the grid's survival mixes pushes
-    a robot can ride out with ones it cannot (scripts/balance_by_direction.py).
+    metres high and the legs must stop a downward one of several m/s, so the grid's survival mixes
+    pushes a walking robot rides out with ones it all but never survives (scripts/balance_by_direction.py).
     """
     s = np.asarray(survived_flags, dtype=bool).reshape(-1)
     j = np.asarray(impulses_Ns, dtype=float).reshape(-1, 3)
