@@ -47,8 +47,8 @@ demo: install
 	$(PY) -m tailwarp mode=play task=balance robot=widowx device=cpu out=runs/demo/play
 	@echo "figures, metrics and videos: runs/demo/ (turn/, aerial/ and balance/: results.md and figures; play/aerial_viperx.mp4, play/turn_none.mp4, play/balance_widowx.mp4)"
 
-# `make zoo-eval`: every evaluation behind README "Results" again, from runs/zoo/ (CPU; ~11 minutes on 2 cores
-# before session 22, which added ten balance evaluations of 1-3 minutes each: expect ~25; not re-measured).
+# `make zoo-eval`: every evaluation behind README "Results" again, from runs/zoo/ (CPU: 34 minutes on 2 cores
+# in session 22, two thirds of it beside a CI run).
 zoo-eval: install
 	PY=$(PY) bash scripts/eval_zoo.sh
 

@@ -2,8 +2,8 @@
 # Every evaluation behind README "Results", from the shipped policies in runs/zoo/, on the CPU:
 # each policy's runs/zoo/<task>-<robot>/eval/, the comparisons in runs/zoo/compare/, and the summary
 # figure docs/figures/results-vs-paper.png (scripts/plot_results.py).
-#   bash scripts/eval_zoo.sh            (make zoo-eval; ~11 minutes on 2 cores before session 22 added ten
-#                                       balance evaluations of 1-3 minutes each: expect ~25, not re-measured)
+#   bash scripts/eval_zoo.sh            (make zoo-eval; 34 minutes on 2 cores in session 22, two thirds of it
+#                                       beside a CI run)
 #   DRY_RUN=1 bash scripts/eval_zoo.sh  prints the commands only
 #   ZOO=/tmp/zoo_new FIGURE=/tmp/zoo_new/results.png bash scripts/eval_zoo.sh  evaluates candidates
 #   before they replace runs/zoo (FIGURE defaults to docs/figures/results-vs-paper.png)
