@@ -1,0 +1,195 @@
+"""Does the arm take up the push? The angular momentum of the arm's motion after a push, walking.
+
+    python scripts/diagnose_balance_arm.py FOLDER [...] [--labels a b ...] [--level-deg 30] [--band 50 100]
+        [--after-s 1.0] [--out table.json]
+
+Session 22 found the walking WidowX robot surviving the pushes a little more often than the bare one, and
+the same robot trained with its arm locked doing as well: the arm's mass helps, its motion does not. A
+tail can help against a push only by taking up angular momentum that the feet's forces put into the
+trunk as they stop the push (they act below the centre of mass, so stopping a sideways push rolls the
+robot over them). This measures how much it takes up, in the evaluation's balance protocol
+(tailwarp.eval.protocols.run_balance: walking at 1 m/s, one 0.1 s push at 2.5 s, the checkpoint's
+config.yaml with the constraint rules off, mean actions), for the pushes within ``--level-deg`` of the
+horizontal whose size lies in ``--band`` (N·s; the paper's training range by default): those the robots
+can ride out (walking, the vertical ones are all but lost; scripts/balance_by_direction.py).
+
+Each control step's state is replayed through C MuJoCo (scripts/diagnose_turn_grip.py's GripProbe), from
+the push until ``--after-s`` later or the fall. Per push, the peak change from the state just before it
+of the angular momentum about the whole robot's centre of mass, roll component (about the trunk's
+heading), N·m·s:
+
+- ``arm_L``: the part the arm's joint motion carries (the robot's angular momentum less that of the same
+  state with the arm's joint velocities set to 0; an arm carried rigidly by the trunk has none);
+- ``body_L``: the rest, the trunk and legs (and a locked or held arm, which moves with the trunk);
+- ``push_L``: the push's own angular impulse about the centre of mass (it acts at the trunk's centre
+  of mass, which lies off the robot's, most for the arm robot);
+- ``roll_deg``: the trunk's peak |roll| in that time;
+- ``arm_share``: the arm's signed share of the whole robot's roll momentum change, ΔL_arm / ΔL_total, at
+  the step where |ΔL_total| peaks: positive where the arm carries part of what the feet and the push put
+  into the robot, as a tail does (the trunk then takes up less), negative where it adds to the trunk's.
+
+A locked arm (``robot.arm_locked``) is held at its pose by its servos, not welded: under the push's load
+it gives a little, so its arm_L is small, not zero.
+
+Printed per checkpoint: the pushes, how many were survived, and the means of these over all pushes, over
+the survived and over the lost ones; ``arm/body`` is the mean of arm_L / body_L. A tail that mattered
+would carry a sizeable share of the body's roll momentum, and more in the pushes survived.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import math
+import sys
+from pathlib import Path
+
+import numpy as np
+
+sys.path.insert(0, str(Path(__file__).resolve().parent))
+from diagnose_turn_grip import GripProbe, _body_L, heading_axes, roll_pitch_deg  # noqa: E402
+
+from tailwarp.env import make_env  # noqa: E402
+from tailwarp.eval.metrics import push_elevation_deg  # noqa: E402
+from tailwarp.eval.policy import build_actor, policy_fn  # noqa: E402
+from tailwarp.eval.protocols import BalanceSettings, folder_eval_config, impulse_steps, run_balance  # noqa: E402
+from tailwarp.runs import load_policy_checkpoint  # noqa: E402
+
+KEYS = ("arm_L", "body_L", "push_L", "roll_deg", "arm_share")
+
+
+class PickedPushes(BalanceSettings):
+    """The balance protocol's settings over a chosen set of grid points (``[P, 3]`` N·s, heading frame).
+    (Not a dataclass of its own: the tests load this script without registering it as a module.)"""
+
+    def __init__(self, points, **settings):
+        super().__init__(**settings)
+        self.points = np.array(points, dtype=float).reshape(-1, 3)
+
+    def impulses(self) -> np.ndarray:
+        return self.points.copy()
+
+
+def level_pushes(level_deg: float, band: tuple[float, float], s: BalanceSettings | None = None) -> np.ndarray:
+    """The evaluation grid's points (``[P, 3]``) within ``level_deg`` of the horizontal, |J| in ``band``."""
+    J = (s or BalanceSettings()).impulses()
+    size = np.linalg.norm(J, axis=1)
+    keep = (size >= band[0] - 1e-9) & (size <= band[1] + 1e-9) & (np.abs(push_elevation_deg(J)) <= level_deg + 1e-9)
+    return J[keep]
+
+
+def push_response(states: list[dict], impulse_w: np.ndarray, lever_w: np.ndarray) -> dict:
+    """KEYS of one push from ``states`` (GripProbe states, the one just before the push first): the roll
+    component is taken about the trunk's heading in that first state. ``impulse_w`` the push (N·s, world
+    frame), ``lever_w`` the trunk's centre of mass less the robot's at the push (m, world)."""
+    x, _ = heading_axes(states[0]["R"])
+    first = states[0]
+    arm0 = first["L_arm"] if np.isfinite(first["L_arm"]).all() else None
+    arm, body, total, roll = [], [], [], []
+    for s in states:
+        body.append(float((_body_L(s) - _body_L(first)) @ x))
+        total.append(float((s["L_total"] - first["L_total"]) @ x))
+        arm.append(float((s["L_arm"] - arm0) @ x) if arm0 is not None else math.nan)
+        roll.append(abs(roll_pitch_deg(s["R"])[0]))
+    peak = int(np.argmax(np.abs(total)))
+    share = arm[peak] / total[peak] if arm0 is not None and abs(total[peak]) > 1e-9 else math.nan
+    return {"arm_L": float(np.max(np.abs(arm))) if arm0 is not None else math.nan, "body_L": float(np.max(np.abs(body))),
+            "push_L": abs(float(np.cross(lever_w, impulse_w) @ x)), "roll_deg": max(roll), "arm_share": share}
+
+
+def measure(path: Path, points: np.ndarray, after_s: float) -> dict:
+    """Per-push KEYS of the checkpoint or folder ``path`` over the grid ``points``, and which were survived."""
+    cfg = folder_eval_config(path if path.is_dir() else path.parent)
+    env = make_env(cfg, num_envs=len(points))
+    try:
+        actor, _ = build_actor(load_policy_checkpoint(path), cfg, env.get_observations())
+        act = policy_fn(actor)
+        sim, recorded = env.sim, []
+
+        def policy(obs):
+            recorded.append((sim.qpos.cpu().numpy().copy(), sim.qvel.cpu().numpy().copy(),
+                             sim.ctrl.cpu().numpy().copy()))  # the state the action is chosen in, t = k·dt
+            return act(obs)
+
+        s = PickedPushes(points)
+        result, _ = run_balance(env, policy, s)
+        at = impulse_steps(env, s, len(points))
+        probe = GripProbe(env.robot)
+        rows = []
+        for i, p in enumerate(result):
+            last = int(at[i]) + int(round(after_s / env.dt))
+            if p.fell_at_s is not None:
+                last = min(last, int(round(p.fell_at_s / env.dt)) - 1)
+            states = [probe.state(*(r[i] for r in recorded[k])) for k in range(int(at[i]), min(last, len(recorded) - 1) + 1)]
+            d = probe.d  # the push's lever: trunk centre of mass less the robot's, in the state before it
+            probe.state(*(r[i] for r in recorded[int(at[i])]))
+            lever = d.xipos[probe.root] - d.subtree_com[probe.root]
+            x, y = heading_axes(states[0]["R"])
+            impulse_w = p.impulse_Ns[0] * x + p.impulse_Ns[1] * y + np.array([0.0, 0.0, p.impulse_Ns[2]])
+            rows.append({**push_response(states, impulse_w, lever), "survived": bool(p.survived)})
+        robot = str(cfg.robot.name) + ("-locked" if cfg.robot.get("arm_locked", False) else "")
+        return {"checkpoint": str(path), "robot": robot, "pushes": len(rows),
+                **{k: [r[k] for r in rows] for k in KEYS + ("survived",)}}
+    finally:
+        env.close()
+
+
+def _mean(values) -> float:
+    v = [x for x in values if x is not None and math.isfinite(x)]
+    return float(np.mean(v)) if v else math.nan
+
+
+def table(results: list[dict], labels: list[str]) -> str:
+    """Markdown: per checkpoint, survived pushes and the means (all / survived / lost) of KEYS."""
+    head = ("| policy | robot | pushes | survived | arm_L all / survived / lost | body_L all / survived / lost "
+            "| arm/body | arm_share all / survived / lost | push_L | roll_deg survived / lost |")
+    rows = [head, "|" + "---|" * 10]
+    for label, r in zip(labels, results):
+        ok = np.array(r["survived"], dtype=bool)
+
+        def three(key):
+            v = np.array(r[key], dtype=float)
+            return " / ".join(f"{_mean(part):.2f}" for part in (v, v[ok], v[~ok]))
+
+        share = _mean([a / b for a, b in zip(r["arm_L"], r["body_L"]) if b > 0])
+        rv = np.array(r["roll_deg"], dtype=float)
+        rows.append(f"| {label} | {r['robot']} | {r['pushes']} | {int(ok.sum())} ({ok.mean():.0%}) | {three('arm_L')} "
+                    f"| {three('body_L')} | {share:.2f} | {three('arm_share')} | {_mean(r['push_L']):.2f} | {_mean(rv[ok]):.0f} / {_mean(rv[~ok]):.0f} |")
+    return "\n".join(rows)
+
+
+def main(argv=None) -> None:
+    ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    ap.add_argument("checkpoints", nargs="+", type=Path, help="run or zoo folders, or checkpoint files")
+    ap.add_argument("--labels", nargs="+", help="one per checkpoint (default: the folder names)")
+    ap.add_argument("--level-deg", type=float, default=30.0, help="pushes within this of the horizontal (default 30)")
+    ap.add_argument("--band", type=float, nargs=2, default=(50.0, 100.0), metavar=("LO", "HI"),
+                    help="push sizes in N·s (default 50 100, the paper's training range)")
+    ap.add_argument("--after-s", type=float, default=1.0, help="seconds after the push to follow (default 1.0)")
+    ap.add_argument("--out", type=Path, help="write the per-push measures here (JSON)")
+    args = ap.parse_args(argv)
+    labels = args.labels or [p.name if p.is_dir() else f"{p.parent.name}/{p.name}" for p in args.checkpoints]
+    if len(labels) != len(args.checkpoints):
+        ap.error(f"--labels: {len(labels)} labels for {len(args.checkpoints)} checkpoints")
+    missing = [str(p) for p in args.checkpoints if not p.exists()]
+    if missing:
+        ap.error(f"no such checkpoint or folder: {', '.join(missing)}")
+    points = level_pushes(args.level_deg, tuple(args.band))
+    if not len(points):
+        ap.error(f"no grid point within {args.level_deg}° of the horizontal with |J| in {args.band}")
+    print(f"[balance-arm] {len(points)} pushes within {args.level_deg:g}° of the horizontal, "
+          f"{args.band[0]:g}-{args.band[1]:g} N·s; following {args.after_s:g} s after each", flush=True)
+    results = []
+    for label, path in zip(labels, args.checkpoints):
+        print(f"[balance-arm] {label}: {path}", flush=True)
+        results.append(measure(path, points, args.after_s))
+    print(table(results, labels))
+    if args.out:
+        args.out.parent.mkdir(parents=True, exist_ok=True)
+        args.out.write_text(json.dumps({"labels": labels, "level_deg": args.level_deg, "band": list(args.band),
+                                        "after_s": args.after_s, "results": results}, indent=1))
+        print(f"[balance-arm] wrote {args.out}")
+
+
+if __name__ == "__main__":
+    main()

@@ -1,0 +1,73 @@
+"""scripts/diagnose_balance_arm.py: the roll momentum the arm's motion takes up after a push."""
+
+from __future__ import annotations
+
+import math
+from pathlib import Path
+
+import numpy as np
+import pytest
+from envtools import load_script
+
+from tailwarp.eval.metrics import push_elevation_deg
+from tailwarp.eval.protocols import BalanceSettings
+
+REPO = Path(__file__).resolve().parents[1]
+ba = load_script("diagnose_balance_arm")
+ZOO = REPO / "runs" / "zoo"
+
+
+def _state(L_total, L_arm, R=None):
+    return {"R": np.eye(3) if R is None else R, "L_total": np.array(L_total, float), "L_arm": np.array(L_arm, float)}
+
+
+def test_level_pushes_are_the_grid_points_near_the_horizontal_in_the_band():
+    J = ba.level_pushes(30.0, (50.0, 100.0))
+    size = np.linalg.norm(J, axis=1)
+    assert len(J) == 92  # session 22's `level` sector of the grid (docs/results/balance-walk-gpu-session22)
+    assert (size >= 50 - 1e-9).all() and (size <= 100 + 1e-9).all()
+    assert (np.abs(push_elevation_deg(J)) <= 30 + 1e-9).all()
+    assert any(j[0] != 0 for j in J)  # the x axis's points are in it too
+    grid = {tuple(j) for j in BalanceSettings().impulses()}
+    assert all(tuple(j) in grid for j in J)
+    assert len(ba.level_pushes(0.0, (50.0, 100.0))) < len(J)
+    picked = ba.PickedPushes(J[:3])
+    assert np.array_equal(picked.impulses(), J[:3])
+
+
+def test_arm_share_is_the_arms_signed_part_of_the_robots_roll_momentum_at_its_peak():
+    first = _state([0, 0, 0], [0, 0, 0])
+    tail = ba.push_response([first, _state([0.5, 0, 0], [0.1, 0, 0]), _state([1.0, 0.2, 0], [0.4, 0, 0])],
+                            np.zeros(3), np.zeros(3))
+    assert tail["arm_share"] == pytest.approx(0.4) and tail["arm_L"] == pytest.approx(0.4)
+    assert tail["body_L"] == pytest.approx(0.6)  # roll only: the pitch component (0.2) is left out
+    against = ba.push_response([first, _state([-1.0, 0, 0], [0.5, 0, 0])], np.zeros(3), np.zeros(3))
+    assert against["arm_share"] == pytest.approx(-0.5) and against["body_L"] == pytest.approx(1.5)
+    bare = ba.push_response([_state([0, 0, 0], [math.nan] * 3), _state([0.7, 0, 0], [math.nan] * 3)],
+                            np.zeros(3), np.zeros(3))
+    assert math.isnan(bare["arm_L"]) and math.isnan(bare["arm_share"]) and bare["body_L"] == pytest.approx(0.7)
+
+
+def test_roll_is_taken_about_the_trunks_heading_and_the_push_moment_about_the_centre_of_mass():
+    yaw = math.pi / 2  # the trunk faces world +y: its roll axis is world y
+    R = np.array([[math.cos(yaw), -math.sin(yaw), 0], [math.sin(yaw), math.cos(yaw), 0], [0, 0, 1]])
+    first = _state([0, 0, 0], [0, 0, 0], R)
+    r = ba.push_response([first, _state([1.0, 0, 0], [0, 0, 0], R)], np.zeros(3), np.zeros(3))
+    assert r["body_L"] == pytest.approx(0.0, abs=1e-12)  # about world x: pitch for this trunk
+    # a 50 N·s push to the trunk's left (world −x) at a trunk centre of mass 0.1 m above the robot's
+    r = ba.push_response([first], np.array([-50.0, 0, 0]), np.array([0, 0, 0.1]))
+    assert r["push_L"] == pytest.approx(5.0)
+    assert ba.push_response([first], np.array([-50.0, 0, 0]), np.zeros(3))["push_L"] == 0.0
+    assert r["roll_deg"] == pytest.approx(0.0, abs=1e-9)
+
+
+def test_the_shipped_walking_widowx_policy_moves_its_arm_after_a_push():
+    folder = ZOO / "balance-widowx"
+    J = ba.level_pushes(30.0, (50.0, 100.0))
+    points = J[np.argsort(np.abs(J[:, 1]))[-2:]]  # the two strongest sideways pushes
+    r = ba.measure(folder, points, after_s=0.3)
+    assert r["pushes"] == 2 and r["robot"] == "widowx" and len(r["survived"]) == 2
+    assert all(a > 0.05 for a in r["arm_L"])  # the moving arm carries roll momentum
+    assert all(b > 0 for b in r["body_L"]) and all(p > 0 for p in r["push_L"])
+    assert all(0 <= d <= 180 for d in r["roll_deg"]) and all(math.isfinite(s) for s in r["arm_share"])
+    assert "| balance-widowx | widowx | 2 |" in ba.table([r], ["balance-widowx"])
