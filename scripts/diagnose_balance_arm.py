@@ -1,7 +1,8 @@
 """Does the arm take up the push? The angular momentum of the arm's motion after a push, walking.
 
     python scripts/diagnose_balance_arm.py FOLDER [...] [--labels a b ...] [--level-deg 30] [--band 50 100]
-        [--after-s 1.0] [--out table.json]
+        [--after-s 1.0] [--hold-arm] [--out table.json] [--plot figure.png]
+    python scripts/diagnose_balance_arm.py --from-json a.json [...] [--plot figure.png]   (earlier --out files)
 
 Session 22 found the walking WidowX robot surviving the pushes a little more often than the bare one, and
 the same robot trained with its arm locked doing as well: the arm's mass helps, its motion does not. A
@@ -28,11 +29,16 @@ heading), N·m·s:
   the step where |ΔL_total| peaks: positive where the arm carries part of what the feet and the push put
   into the robot, as a tail does (the trunk then takes up less), negative where it adds to the trunk's.
 
+``--hold-arm`` holds the arm at its nominal pose (``eval.hold_arm``: its actions set to 0, the legs the
+policy's). The robot's start-state noise is drawn for these worlds only, so a push's outcome can differ
+from the same push in ``mode=eval``'s full grid.
+
 A locked arm (``robot.arm_locked``) is held at its pose by its servos, not welded: under the push's load
 it gives a little, so its arm_L is small, not zero.
 
-Printed per checkpoint: the pushes, how many were survived, and the means of these over all pushes, over
-the survived and over the lost ones; ``arm/body`` is the mean of arm_L / body_L. A tail that mattered
+Printed per checkpoint: the pushes, how many were survived, and the medians of these over all pushes, over
+the survived and over the lost ones (a push whose robot fell before it counts as lost, unmeasured; medians: a push whose total barely changes gives a wild share);
+``arm/body`` is the median of arm_L / body_L. A tail that mattered
 would carry a sizeable share of the body's roll momentum, and more in the pushes survived.
 """
 
@@ -51,7 +57,7 @@ from diagnose_turn_grip import GripProbe, _body_L, heading_axes, roll_pitch_deg 
 
 from tailwarp.env import make_env  # noqa: E402
 from tailwarp.eval.metrics import push_elevation_deg  # noqa: E402
-from tailwarp.eval.policy import build_actor, policy_fn  # noqa: E402
+from tailwarp.eval.policy import arm_action_columns, arm_held, build_actor, policy_fn  # noqa: E402
 from tailwarp.eval.protocols import BalanceSettings, folder_eval_config, impulse_steps, run_balance  # noqa: E402
 from tailwarp.runs import load_policy_checkpoint  # noqa: E402
 
@@ -97,13 +103,16 @@ def push_response(states: list[dict], impulse_w: np.ndarray, lever_w: np.ndarray
             "push_L": abs(float(np.cross(lever_w, impulse_w) @ x)), "roll_deg": max(roll), "arm_share": share}
 
 
-def measure(path: Path, points: np.ndarray, after_s: float) -> dict:
-    """Per-push KEYS of the checkpoint or folder ``path`` over the grid ``points``, and which were survived."""
+def measure(path: Path, points: np.ndarray, after_s: float, hold_arm: bool = False) -> dict:
+    """Per-push KEYS of the checkpoint or folder ``path`` over the grid ``points``, and which were survived
+    (``hold_arm``: the arm's actions set to 0)."""
     cfg = folder_eval_config(path if path.is_dir() else path.parent)
     env = make_env(cfg, num_envs=len(points))
     try:
         actor, _ = build_actor(load_policy_checkpoint(path), cfg, env.get_observations())
         act = policy_fn(actor)
+        if hold_arm:
+            act = arm_held(act, arm_action_columns(env))
         sim, recorded = env.sim, []
 
         def policy(obs):
@@ -121,6 +130,9 @@ def measure(path: Path, points: np.ndarray, after_s: float) -> dict:
             if p.fell_at_s is not None:
                 last = min(last, int(round(p.fell_at_s / env.dt)) - 1)
             states = [probe.state(*(r[i] for r in recorded[k])) for k in range(int(at[i]), min(last, len(recorded) - 1) + 1)]
+            if not states:  # it fell before the push: nothing to measure, and not survived
+                rows.append({**{k: math.nan for k in KEYS}, "survived": bool(p.survived)})
+                continue
             d = probe.d  # the push's lever: trunk centre of mass less the robot's, in the state before it
             probe.state(*(r[i] for r in recorded[int(at[i])]))
             lever = d.xipos[probe.root] - d.subtree_com[probe.root]
@@ -128,19 +140,19 @@ def measure(path: Path, points: np.ndarray, after_s: float) -> dict:
             impulse_w = p.impulse_Ns[0] * x + p.impulse_Ns[1] * y + np.array([0.0, 0.0, p.impulse_Ns[2]])
             rows.append({**push_response(states, impulse_w, lever), "survived": bool(p.survived)})
         robot = str(cfg.robot.name) + ("-locked" if cfg.robot.get("arm_locked", False) else "")
-        return {"checkpoint": str(path), "robot": robot, "pushes": len(rows),
+        return {"checkpoint": str(path), "robot": robot, "hold_arm": hold_arm, "pushes": len(rows),
                 **{k: [r[k] for r in rows] for k in KEYS + ("survived",)}}
     finally:
         env.close()
 
 
-def _mean(values) -> float:
+def _median(values) -> float:
     v = [x for x in values if x is not None and math.isfinite(x)]
-    return float(np.mean(v)) if v else math.nan
+    return float(np.median(v)) if v else math.nan
 
 
 def table(results: list[dict], labels: list[str]) -> str:
-    """Markdown: per checkpoint, survived pushes and the means (all / survived / lost) of KEYS."""
+    """Markdown: per checkpoint, survived pushes and the medians (all / survived / lost) of KEYS."""
     head = ("| policy | robot | pushes | survived | arm_L all / survived / lost | body_L all / survived / lost "
             "| arm/body | arm_share all / survived / lost | push_L | roll_deg survived / lost |")
     rows = [head, "|" + "---|" * 10]
@@ -149,25 +161,81 @@ def table(results: list[dict], labels: list[str]) -> str:
 
         def three(key):
             v = np.array(r[key], dtype=float)
-            return " / ".join(f"{_mean(part):.2f}" for part in (v, v[ok], v[~ok]))
+            return " / ".join(f"{_median(part):.2f}" for part in (v, v[ok], v[~ok]))
 
-        share = _mean([a / b for a, b in zip(r["arm_L"], r["body_L"]) if b > 0])
+        share = _median([a / b for a, b in zip(r["arm_L"], r["body_L"]) if b > 0])
         rv = np.array(r["roll_deg"], dtype=float)
         rows.append(f"| {label} | {r['robot']} | {r['pushes']} | {int(ok.sum())} ({ok.mean():.0%}) | {three('arm_L')} "
-                    f"| {three('body_L')} | {share:.2f} | {three('arm_share')} | {_mean(r['push_L']):.2f} | {_mean(rv[ok]):.0f} / {_mean(rv[~ok]):.0f} |")
+                    f"| {three('body_L')} | {share:.2f} | {three('arm_share')} | {_median(r['push_L']):.2f} | {_median(rv[ok]):.0f} / {_median(rv[~ok]):.0f} |")
     return "\n".join(rows)
+
+
+def plot(results: list[dict], labels: list[str], path: Path) -> None:
+    """Left: each policy's median peak roll momentum change, trunk and legs against the arm's joint motion,
+    over the pushes survived and lost. Right: the arm's signed share at the peak, per push, for the
+    policies with an arm (survived blue, lost red)."""
+    from tailwarp.eval.figures import save_figure  # sets the Agg backend  # noqa: I001
+
+    import matplotlib.pyplot as plt
+
+    fig, (ax, bx) = plt.subplots(1, 2, figsize=(13, 4.5))
+    x = np.arange(len(results))
+    for j, (part, key) in enumerate((("trunk and legs", "body_L"), ("arm's joint motion", "arm_L"))):
+        for k, (which, hatch) in enumerate((("survived", ""), ("lost", "//"))):
+            vals = []
+            for r in results:
+                v, ok = np.array(r[key], dtype=float), np.array(r["survived"], dtype=bool)
+                vals.append(_median(v[ok] if which == "survived" else v[~ok]))
+            ax.bar(x + (2 * j + k - 1.5) * 0.2, np.nan_to_num(vals), 0.2, color=f"C{j}", hatch=hatch,
+                   edgecolor="k", linewidth=0.5, label=f"{part}, {which}")
+    ax.set_xticks(x, labels, rotation=20, ha="right")
+    ax.set_ylabel("median peak roll momentum change (N·m·s)")
+    ax.legend(fontsize=8)
+    ax.grid(alpha=0.3, axis="y")
+    arm = [(lab, r) for lab, r in zip(labels, results) if np.isfinite(np.array(r["arm_share"], dtype=float)).any()]
+    for i, (lab, r) in enumerate(arm):
+        v, ok = np.array(r["arm_share"], dtype=float), np.array(r["survived"], dtype=bool)
+        jitter = np.random.default_rng(i).uniform(-0.15, 0.15, v.size)
+        bx.scatter(i + jitter[ok], v[ok], s=9, color="C0", label="survived" if i == 0 else None)
+        bx.scatter(i + jitter[~ok], v[~ok], s=9, color="C3", label="lost" if i == 0 else None)
+        bx.plot([i - 0.25, i + 0.25], [_median(v)] * 2, color="k")
+    bx.axhline(0.0, color="k", linewidth=0.5)
+    bx.set_ylim(-1.0, 1.0)
+    bx.set_xticks(range(len(arm)), [lab for lab, _ in arm], rotation=20, ha="right")
+    bx.set_ylabel("arm's share of the roll momentum change\n(at the peak of the whole robot's)")
+    bx.legend(fontsize=8)
+    bx.grid(alpha=0.3, axis="y")
+    fig.suptitle("Level pushes of 50-100 N·s (scripts/diagnose_balance_arm.py); black line: median")
+    print(f"wrote {save_figure(fig, path)}")
 
 
 def main(argv=None) -> None:
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
-    ap.add_argument("checkpoints", nargs="+", type=Path, help="run or zoo folders, or checkpoint files")
+    ap.add_argument("checkpoints", nargs="*", type=Path, help="run or zoo folders, or checkpoint files")
+    ap.add_argument("--from-json", nargs="+", type=Path, help="print the table of earlier --out files instead")
     ap.add_argument("--labels", nargs="+", help="one per checkpoint (default: the folder names)")
     ap.add_argument("--level-deg", type=float, default=30.0, help="pushes within this of the horizontal (default 30)")
     ap.add_argument("--band", type=float, nargs=2, default=(50.0, 100.0), metavar=("LO", "HI"),
                     help="push sizes in N·s (default 50 100, the paper's training range)")
     ap.add_argument("--after-s", type=float, default=1.0, help="seconds after the push to follow (default 1.0)")
+    ap.add_argument("--hold-arm", action="store_true", help="hold the arm at its nominal pose (eval.hold_arm)")
     ap.add_argument("--out", type=Path, help="write the per-push measures here (JSON)")
+    ap.add_argument("--plot", type=Path, help="draw the momenta and the arm's share here (PNG)")
     args = ap.parse_args(argv)
+    if args.from_json:
+        labels, results = [], []
+        for f in args.from_json:
+            if not f.is_file():
+                ap.error(f"--from-json: no such file: {f}")
+            d = json.loads(f.read_text())
+            labels += d["labels"]
+            results += d["results"]
+        print(table(results, labels))
+        if args.plot:
+            plot(results, labels, args.plot)
+        return
+    if not args.checkpoints:
+        ap.error("give checkpoints or folders to measure, or --from-json")
     labels = args.labels or [p.name if p.is_dir() else f"{p.parent.name}/{p.name}" for p in args.checkpoints]
     if len(labels) != len(args.checkpoints):
         ap.error(f"--labels: {len(labels)} labels for {len(args.checkpoints)} checkpoints")
@@ -177,17 +245,20 @@ def main(argv=None) -> None:
     points = level_pushes(args.level_deg, tuple(args.band))
     if not len(points):
         ap.error(f"no grid point within {args.level_deg}° of the horizontal with |J| in {args.band}")
+    held = ", the arm held at its nominal pose" if args.hold_arm else ""
     print(f"[balance-arm] {len(points)} pushes within {args.level_deg:g}° of the horizontal, "
-          f"{args.band[0]:g}-{args.band[1]:g} N·s; following {args.after_s:g} s after each", flush=True)
+          f"{args.band[0]:g}-{args.band[1]:g} N·s; following {args.after_s:g} s after each{held}", flush=True)
     results = []
     for label, path in zip(labels, args.checkpoints):
         print(f"[balance-arm] {label}: {path}", flush=True)
-        results.append(measure(path, points, args.after_s))
+        results.append(measure(path, points, args.after_s, args.hold_arm))
     print(table(results, labels))
+    if args.plot:
+        plot(results, labels, args.plot)
     if args.out:
         args.out.parent.mkdir(parents=True, exist_ok=True)
         args.out.write_text(json.dumps({"labels": labels, "level_deg": args.level_deg, "band": list(args.band),
-                                        "after_s": args.after_s, "results": results}, indent=1))
+                                        "after_s": args.after_s, "hold_arm": args.hold_arm, "results": results}, indent=1))
         print(f"[balance-arm] wrote {args.out}")
 
 

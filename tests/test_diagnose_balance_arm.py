@@ -71,3 +71,24 @@ def test_the_shipped_walking_widowx_policy_moves_its_arm_after_a_push():
     assert all(b > 0 for b in r["body_L"]) and all(p > 0 for p in r["push_L"])
     assert all(0 <= d <= 180 for d in r["roll_deg"]) and all(math.isfinite(s) for s in r["arm_share"])
     assert "| balance-widowx | widowx | 2 |" in ba.table([r], ["balance-widowx"])
+
+
+def test_from_json_prints_the_table_and_draws_the_figure(tmp_path, capsys):
+    import json
+
+    def result(robot, arm, survived):
+        n = len(survived)
+        return {"checkpoint": "x", "robot": robot, "pushes": n, "survived": survived, "arm_L": arm,
+                "body_L": [1.0] * n, "push_L": [2.0] * n, "roll_deg": [10.0, 40.0][:n], "arm_share": arm}
+
+    f = tmp_path / "a.json"
+    f.write_text(json.dumps({"labels": ["wx", "bare"], "results": [
+        result("widowx", [0.2, 0.6], [True, False]), result("none", [math.nan, math.nan], [True, True])]}))
+    png = tmp_path / "fig.png"
+    ba.main(["--from-json", str(f), "--plot", str(png)])
+    out = capsys.readouterr().out
+    assert "| wx | widowx | 2 | 1 (50%) | 0.40 / 0.20 / 0.60 |" in out
+    assert "| bare | none | 2 | 2 (100%) | nan / nan / nan |" in out
+    assert png.stat().st_size > 10_000
+    with pytest.raises(SystemExit):
+        ba.main(["--from-json", str(tmp_path / "missing.json")])
