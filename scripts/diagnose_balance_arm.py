@@ -146,6 +146,15 @@ def measure(path: Path, points: np.ndarray, after_s: float, hold_arm: bool = Fal
         env.close()
 
 
+def _to_json(result: dict) -> dict:
+    """``result`` with NaN as null (standard JSON) and the measures rounded to 0.1 mN·m·s / 0.1 mdeg."""
+    return {k: [None if v != v else round(v, 4) for v in result[k]] if k in KEYS else result[k] for k in result}
+
+
+def _from_json(result: dict) -> dict:
+    return {k: [math.nan if v is None else v for v in result[k]] if k in KEYS else result[k] for k in result}
+
+
 def _median(values) -> float:
     v = [x for x in values if x is not None and math.isfinite(x)]
     return float(np.median(v)) if v else math.nan
@@ -229,7 +238,7 @@ def main(argv=None) -> None:
                 ap.error(f"--from-json: no such file: {f}")
             d = json.loads(f.read_text())
             labels += d["labels"]
-            results += d["results"]
+            results += [_from_json(r) for r in d["results"]]
         print(table(results, labels))
         if args.plot:
             plot(results, labels, args.plot)
@@ -258,7 +267,8 @@ def main(argv=None) -> None:
     if args.out:
         args.out.parent.mkdir(parents=True, exist_ok=True)
         args.out.write_text(json.dumps({"labels": labels, "level_deg": args.level_deg, "band": list(args.band),
-                                        "after_s": args.after_s, "hold_arm": args.hold_arm, "results": results}, indent=1))
+                                        "after_s": args.after_s, "hold_arm": args.hold_arm,
+                                        "results": [_to_json(r) for r in results]}, separators=(",", ":")))
         print(f"[balance-arm] wrote {args.out}")
 
 

@@ -83,7 +83,7 @@ def test_from_json_prints_the_table_and_draws_the_figure(tmp_path, capsys):
 
     f = tmp_path / "a.json"
     f.write_text(json.dumps({"labels": ["wx", "bare"], "results": [
-        result("widowx", [0.2, 0.6], [True, False]), result("none", [math.nan, math.nan], [True, True])]}))
+        result("widowx", [0.2, 0.6], [True, False]), result("none", [None, None], [True, True])]}))
     png = tmp_path / "fig.png"
     ba.main(["--from-json", str(f), "--plot", str(png)])
     out = capsys.readouterr().out
