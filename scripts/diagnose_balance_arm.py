@@ -1,8 +1,9 @@
 """Does the arm take up the push? The angular momentum of the arm's motion after a push, walking.
 
     python scripts/diagnose_balance_arm.py FOLDER [...] [--labels a b ...] [--level-deg 30] [--band 50 100]
-        [--after-s 1.0] [--hold-arm] [--out table.json] [--plot figure.png]
-    python scripts/diagnose_balance_arm.py --from-json a.json [...] [--plot figure.png]   (earlier --out files)
+        [--after-s 1.0] [--hold-arm] [--pulse-s 0.5] [--out table.json] [--plot figure.png]
+    python scripts/diagnose_balance_arm.py --from-json a.json [...] [--plot figure.png] [--pair A B ...]
+        (earlier --out files; --pair compares two of them push by push, repeatable)
 
 Session 22 found the walking WidowX robot surviving the pushes a little more often than the bare one, and
 the same robot trained with its arm locked doing as well: the arm's mass helps, its motion does not. A
@@ -10,9 +11,11 @@ tail can help against a push only by taking up angular momentum that the feet's 
 trunk as they stop the push (they act below the centre of mass, so stopping a sideways push rolls the
 robot over them). This measures how much it takes up, in the evaluation's balance protocol
 (tailwarp.eval.protocols.run_balance: walking at 1 m/s, one 0.1 s push at 2.5 s, the checkpoint's
-config.yaml with the constraint rules off, mean actions), for the pushes within ``--level-deg`` of the
-horizontal whose size lies in ``--band`` (N·s; the paper's training range by default): those the robots
-can ride out (walking, the vertical ones are all but lost; scripts/balance_by_direction.py).
+config.yaml with the constraint rules off, mean actions, seed 0 as in ``mode=eval``), for the sideways
+pushes (the grid's y-z plane) within ``--level-deg`` of the horizontal whose size lies in ``--band``
+(N·s; the paper's training range by default): those the robots can ride out (walking, the vertical ones
+are all but lost; scripts/balance_by_direction.py). ``--with-x-axis`` adds the grid's fore-aft pushes,
+which put no roll into the robot.
 
 Each control step's state is replayed through C MuJoCo (scripts/diagnose_turn_grip.py's GripProbe), from
 the push until ``--after-s`` later or the fall. Per push, the peak change from the state just before it
@@ -29,12 +32,21 @@ heading), N·m·s:
   the step where |ΔL_total| peaks: positive where the arm carries part of what the feet and the push put
   into the robot, as a tail does (the trunk then takes up less), negative where it adds to the trunk's.
 
+``--pulse-s`` delivers the same impulses over a longer pulse (``task.events.impulse.duration_s``; the
+policies trained on 0.1 s; the push's own moment is taken with the lever at the pulse's start).
 ``--hold-arm`` holds the arm at its nominal pose (``eval.hold_arm``: its actions set to 0, the legs the
 policy's). The robot's start-state noise is drawn for these worlds only, so a push's outcome can differ
 from the same push in ``mode=eval``'s full grid.
 
+``--pair A B`` compares the survival of two labelled policies over the same pushes (the same seed, so the
+same start noise): the pushes only A survived, those only B did, and McNemar's exact two-sided p (a
+binomial test on those two counts).
+
 A locked arm (``robot.arm_locked``) is held at its pose by its servos, not welded: under the push's load
 it gives a little, so its arm_L is small, not zero.
+
+One more world walks without a push (J = 0, the same start): its ``arm_L`` and ``body_L`` over the same
+window are the gait's own roll swing, the floor under the pushes' figures (``no push`` in the table).
 
 Printed per checkpoint: the pushes, how many were survived, and the medians of these over all pushes, over
 the survived and over the lost ones (a push whose robot fell before it counts as lost, unmeasured; medians: a push whose total barely changes gives a wild share);
@@ -76,11 +88,15 @@ class PickedPushes(BalanceSettings):
         return self.points.copy()
 
 
-def level_pushes(level_deg: float, band: tuple[float, float], s: BalanceSettings | None = None) -> np.ndarray:
-    """The evaluation grid's points (``[P, 3]``) within ``level_deg`` of the horizontal, |J| in ``band``."""
+def level_pushes(level_deg: float, band: tuple[float, float], s: BalanceSettings | None = None,
+                 x_axis: bool = False) -> np.ndarray:
+    """The evaluation grid's points (``[P, 3]``) within ``level_deg`` of the horizontal, |J| in ``band``:
+    the sideways ones (the y-z plane), and with ``x_axis`` the fore-aft ones too."""
     J = (s or BalanceSettings()).impulses()
     size = np.linalg.norm(J, axis=1)
     keep = (size >= band[0] - 1e-9) & (size <= band[1] + 1e-9) & (np.abs(push_elevation_deg(J)) <= level_deg + 1e-9)
+    if not x_axis:
+        keep &= J[:, 0] == 0.0
     return J[keep]
 
 
@@ -103,14 +119,20 @@ def push_response(states: list[dict], impulse_w: np.ndarray, lever_w: np.ndarray
             "push_L": abs(float(np.cross(lever_w, impulse_w) @ x)), "roll_deg": max(roll), "arm_share": share}
 
 
-def measure(path: Path, points: np.ndarray, after_s: float, hold_arm: bool = False) -> dict:
-    """Per-push KEYS of the checkpoint or folder ``path`` over the grid ``points``, and which were survived
-    (``hold_arm``: the arm's actions set to 0)."""
+def measure(path: Path, points: np.ndarray, after_s: float, hold_arm: bool = False, pulse_s: float | None = None,
+            seed: int = 0) -> dict:
+    """Per-push KEYS of the checkpoint or folder ``path`` over the grid ``points``, which were survived, and
+    ``no_push``: arm_L and body_L of one more world that walks without a push (``hold_arm``: the arm's
+    actions set to 0; ``pulse_s``: the push's pulse length, default the task's; ``seed``: the env's)."""
     cfg = folder_eval_config(path if path.is_dir() else path.parent)
-    env = make_env(cfg, num_envs=len(points))
+    if pulse_s is not None:
+        cfg.task.events.impulse.duration_s = float(pulse_s)
+    points = np.vstack([np.asarray(points, dtype=float).reshape(-1, 3), np.zeros((1, 3))])  # the last: no push
+    np.random.seed(seed)
+    env = make_env(cfg, num_envs=len(points), seed=seed)
     try:
-        actor, _ = build_actor(load_policy_checkpoint(path), cfg, env.get_observations())
-        act = policy_fn(actor)
+        actor, _ = build_actor(load_policy_checkpoint(path), cfg, env.get_observations().to("cpu"))
+        act = policy_fn(actor.to(env.device))
         if hold_arm:
             act = arm_held(act, arm_action_columns(env))
         sim, recorded = env.sim, []
@@ -139,8 +161,11 @@ def measure(path: Path, points: np.ndarray, after_s: float, hold_arm: bool = Fal
             x, y = heading_axes(states[0]["R"])
             impulse_w = p.impulse_Ns[0] * x + p.impulse_Ns[1] * y + np.array([0.0, 0.0, p.impulse_Ns[2]])
             rows.append({**push_response(states, impulse_w, lever), "survived": bool(p.survived)})
+        quiet, rows = rows[-1], rows[:-1]
         robot = str(cfg.robot.name) + ("-locked" if cfg.robot.get("arm_locked", False) else "")
-        return {"checkpoint": str(path), "robot": robot, "hold_arm": hold_arm, "pushes": len(rows),
+        return {"checkpoint": str(path), "robot": robot, "hold_arm": hold_arm, "seed": seed,
+                "pulse_s": float(cfg.task.events.impulse.duration_s), "pushes": len(rows),
+                "no_push": {k: quiet[k] for k in ("arm_L", "body_L")},
                 **{k: [r[k] for r in rows] for k in KEYS + ("survived",)}}
     finally:
         env.close()
@@ -148,11 +173,17 @@ def measure(path: Path, points: np.ndarray, after_s: float, hold_arm: bool = Fal
 
 def _to_json(result: dict) -> dict:
     """``result`` with NaN as null (standard JSON) and the measures rounded to 0.1 mN·m·s / 0.1 mdeg."""
-    return {k: [None if v != v else round(v, 4) for v in result[k]] if k in KEYS else result[k] for k in result}
+    out = {k: [None if v != v else round(v, 4) for v in result[k]] if k in KEYS else result[k] for k in result}
+    if "no_push" in result:
+        out["no_push"] = {k: None if v != v else round(v, 4) for k, v in result["no_push"].items()}
+    return out
 
 
 def _from_json(result: dict) -> dict:
-    return {k: [math.nan if v is None else v for v in result[k]] if k in KEYS else result[k] for k in result}
+    out = {k: [math.nan if v is None else v for v in result[k]] if k in KEYS else result[k] for k in result}
+    if "no_push" in result:
+        out["no_push"] = {k: math.nan if v is None else v for k, v in result["no_push"].items()}
+    return out
 
 
 def _median(values) -> float:
@@ -163,8 +194,8 @@ def _median(values) -> float:
 def table(results: list[dict], labels: list[str]) -> str:
     """Markdown: per checkpoint, survived pushes and the medians (all / survived / lost) of KEYS."""
     head = ("| policy | robot | pushes | survived | arm_L all / survived / lost | body_L all / survived / lost "
-            "| arm/body | arm_share all / survived / lost | push_L | roll_deg survived / lost |")
-    rows = [head, "|" + "---|" * 10]
+            "| arm/body | arm_share all / survived / lost | push_L | roll_deg survived / lost | no push: arm_L / body_L |")
+    rows = [head, "|" + "---|" * 11]
     for label, r in zip(labels, results):
         ok = np.array(r["survived"], dtype=bool)
 
@@ -174,9 +205,25 @@ def table(results: list[dict], labels: list[str]) -> str:
 
         share = _median([a / b for a, b in zip(r["arm_L"], r["body_L"]) if b > 0])
         rv = np.array(r["roll_deg"], dtype=float)
-        rows.append(f"| {label} | {r['robot']} | {r['pushes']} | {int(ok.sum())} ({ok.mean():.0%}) | {three('arm_L')} "
-                    f"| {three('body_L')} | {share:.2f} | {three('arm_share')} | {_median(r['push_L']):.2f} | {_median(rv[ok]):.0f} / {_median(rv[~ok]):.0f} |")
+        quiet = r.get("no_push") or {}
+        robot = r["robot"] + ", arm held" * bool(r.get("hold_arm")) + (
+            f", {r['pulse_s']:g} s pulse" if r.get("pulse_s") not in (None, 0.1) else "")
+        rows.append(f"| {label} | {robot} | {r['pushes']} | {int(ok.sum())} ({ok.mean():.0%}) | {three('arm_L')} "
+                    f"| {three('body_L')} | {share:.2f} | {three('arm_share')} | {_median(r['push_L']):.2f} | {_median(rv[ok]):.0f} / {_median(rv[~ok]):.0f} "
+                    f"| {quiet.get('arm_L', math.nan):.2f} / {quiet.get('body_L', math.nan):.2f} |")
     return "\n".join(rows)
+
+
+def paired(a: dict, b: dict) -> tuple[int, int, float]:
+    """(pushes only ``a`` survived, pushes only ``b`` did, McNemar's exact two-sided p) of two results
+    over the same pushes."""
+    if a["pushes"] != b["pushes"]:
+        raise ValueError(f"--pair: {a['pushes']} against {b['pushes']} pushes; compare results over the same grid")
+    only_a = sum(1 for x, y in zip(a["survived"], b["survived"]) if x and not y)
+    only_b = sum(1 for x, y in zip(a["survived"], b["survived"]) if y and not x)
+    n, k = only_a + only_b, min(only_a, only_b)
+    p = min(1.0, 2.0 * sum(math.comb(n, i) for i in range(k + 1)) / 2**n) if n else 1.0
+    return only_a, only_b, p
 
 
 def plot(results: list[dict], labels: list[str], path: Path) -> None:
@@ -228,8 +275,12 @@ def main(argv=None) -> None:
                     help="push sizes in N·s (default 50 100, the paper's training range)")
     ap.add_argument("--after-s", type=float, default=1.0, help="seconds after the push to follow (default 1.0)")
     ap.add_argument("--hold-arm", action="store_true", help="hold the arm at its nominal pose (eval.hold_arm)")
+    ap.add_argument("--with-x-axis", action="store_true", help="add the grid's fore-aft pushes (no roll of their own)")
+    ap.add_argument("--pulse-s", type=float, help="the push's pulse length in s (default: the policy's task, 0.1)")
     ap.add_argument("--out", type=Path, help="write the per-push measures here (JSON)")
     ap.add_argument("--plot", type=Path, help="draw the momenta and the arm's share here (PNG)")
+    ap.add_argument("--pair", nargs=2, action="append", metavar=("A", "B"), default=[],
+                    help="with --from-json: compare two labels' survival push by push (repeatable)")
     args = ap.parse_args(argv)
     if args.from_json:
         labels, results = [], []
@@ -240,34 +291,45 @@ def main(argv=None) -> None:
             labels += d["labels"]
             results += [_from_json(r) for r in d["results"]]
         print(table(results, labels))
+        by_label = dict(zip(labels, results))
+        for a, b in args.pair:
+            missing = [x for x in (a, b) if x not in by_label]
+            if missing:
+                ap.error(f"--pair: no result labelled {', '.join(missing)} (labels: {', '.join(labels)})")
+            only_a, only_b, pv = paired(by_label[a], by_label[b])
+            print(f"{a} {sum(by_label[a]['survived'])} against {b} {sum(by_label[b]['survived'])} of "
+                  f"{by_label[a]['pushes']}: only {a} {only_a}, only {b} {only_b}, McNemar exact p = {pv:.3f}")
         if args.plot:
             plot(results, labels, args.plot)
         return
     if not args.checkpoints:
         ap.error("give checkpoints or folders to measure, or --from-json")
+    if args.pulse_s is not None and not args.pulse_s > 0:
+        ap.error(f"--pulse-s must be > 0, got {args.pulse_s}")
     labels = args.labels or [p.name if p.is_dir() else f"{p.parent.name}/{p.name}" for p in args.checkpoints]
     if len(labels) != len(args.checkpoints):
         ap.error(f"--labels: {len(labels)} labels for {len(args.checkpoints)} checkpoints")
     missing = [str(p) for p in args.checkpoints if not p.exists()]
     if missing:
         ap.error(f"no such checkpoint or folder: {', '.join(missing)}")
-    points = level_pushes(args.level_deg, tuple(args.band))
+    points = level_pushes(args.level_deg, tuple(args.band), x_axis=args.with_x_axis)
     if not len(points):
         ap.error(f"no grid point within {args.level_deg}° of the horizontal with |J| in {args.band}")
-    held = ", the arm held at its nominal pose" if args.hold_arm else ""
-    print(f"[balance-arm] {len(points)} pushes within {args.level_deg:g}° of the horizontal, "
+    held = (", the arm held at its nominal pose" if args.hold_arm else "") + (
+        f", pulses of {args.pulse_s:g} s" if args.pulse_s is not None else "")
+    print(f"[balance-arm] {len(points)} {'' if args.with_x_axis else 'sideways '}pushes within {args.level_deg:g}° of the horizontal, "
           f"{args.band[0]:g}-{args.band[1]:g} N·s; following {args.after_s:g} s after each{held}", flush=True)
     results = []
     for label, path in zip(labels, args.checkpoints):
         print(f"[balance-arm] {label}: {path}", flush=True)
-        results.append(measure(path, points, args.after_s, args.hold_arm))
+        results.append(measure(path, points, args.after_s, args.hold_arm, args.pulse_s))
     print(table(results, labels))
     if args.plot:
         plot(results, labels, args.plot)
     if args.out:
         args.out.parent.mkdir(parents=True, exist_ok=True)
         args.out.write_text(json.dumps({"labels": labels, "level_deg": args.level_deg, "band": list(args.band),
-                                        "after_s": args.after_s, "hold_arm": args.hold_arm,
+                                        "after_s": args.after_s, "hold_arm": args.hold_arm, "x_axis": args.with_x_axis,
                                         "results": [_to_json(r) for r in results]}, separators=(",", ":")))
         print(f"[balance-arm] wrote {args.out}")
 

@@ -24,12 +24,14 @@ def _state(L_total, L_arm, R=None):
 def test_level_pushes_are_the_grid_points_near_the_horizontal_in_the_band():
     J = ba.level_pushes(30.0, (50.0, 100.0))
     size = np.linalg.norm(J, axis=1)
-    assert len(J) == 92  # session 22's `level` sector of the grid (docs/results/balance-walk-gpu-session22)
+    assert len(J) == 80 and (J[:, 0] == 0).all()  # sideways: the grid's y-z plane
     assert (size >= 50 - 1e-9).all() and (size <= 100 + 1e-9).all()
     assert (np.abs(push_elevation_deg(J)) <= 30 + 1e-9).all()
-    assert any(j[0] != 0 for j in J)  # the x axis's points are in it too
+    with_x = ba.level_pushes(30.0, (50.0, 100.0), x_axis=True)
+    assert len(with_x) == 92  # session 22's `level` sector (docs/results/balance-walk-gpu-session22)
+    assert sorted(j[0] for j in with_x if j[0] != 0) == [-100, -90, -80, -70, -60, -50, 50, 60, 70, 80, 90, 100]
     grid = {tuple(j) for j in BalanceSettings().impulses()}
-    assert all(tuple(j) in grid for j in J)
+    assert all(tuple(j) in grid for j in with_x)
     assert len(ba.level_pushes(0.0, (50.0, 100.0))) < len(J)
     picked = ba.PickedPushes(J[:3])
     assert np.array_equal(picked.impulses(), J[:3])
@@ -46,6 +48,11 @@ def test_arm_share_is_the_arms_signed_part_of_the_robots_roll_momentum_at_its_pe
     bare = ba.push_response([_state([0, 0, 0], [math.nan] * 3), _state([0.7, 0, 0], [math.nan] * 3)],
                             np.zeros(3), np.zeros(3))
     assert math.isnan(bare["arm_L"]) and math.isnan(bare["arm_share"]) and bare["body_L"] == pytest.approx(0.7)
+    # the share is read where the whole robot's change peaks, not at the end nor where the arm's does
+    mid = ba.push_response([first, _state([0.2, 0, 0], [0.3, 0, 0]), _state([2.0, 0, 0], [0.5, 0, 0]),
+                            _state([0.4, 0, 0], [0.8, 0, 0])], np.zeros(3), np.zeros(3))
+    assert mid["arm_share"] == pytest.approx(0.25) and mid["arm_L"] == pytest.approx(0.8)
+    assert mid["body_L"] == pytest.approx(1.5)  # 2.0 - 0.5 at the peak; 0.4 - 0.8 = -0.4 after it
 
 
 def test_roll_is_taken_about_the_trunks_heading_and_the_push_moment_about_the_centre_of_mass():
@@ -63,14 +70,19 @@ def test_roll_is_taken_about_the_trunks_heading_and_the_push_moment_about_the_ce
 
 def test_the_shipped_walking_widowx_policy_moves_its_arm_after_a_push():
     folder = ZOO / "balance-widowx"
-    J = ba.level_pushes(30.0, (50.0, 100.0))
-    points = J[np.argsort(np.abs(J[:, 1]))[-2:]]  # the two strongest sideways pushes
-    r = ba.measure(folder, points, after_s=0.3)
-    assert r["pushes"] == 2 and r["robot"] == "widowx" and len(r["survived"]) == 2
-    assert all(a > 0.05 for a in r["arm_L"])  # the moving arm carries roll momentum
-    assert all(b > 0 for b in r["body_L"]) and all(p > 0 for p in r["push_L"])
-    assert all(0 <= d <= 180 for d in r["roll_deg"]) and all(math.isfinite(s) for s in r["arm_share"])
-    assert "| balance-widowx | widowx | 2 |" in ba.table([r], ["balance-widowx"])
+    sideways = np.array([[0.0, 100.0, 0.0], [0.0, -90.0, 0.0]])
+    fore_aft = np.array([[100.0, 0.0, 0.0]])
+    r = ba.measure(folder, np.vstack([sideways, fore_aft]), after_s=0.3)
+    assert r["pushes"] == 3 and r["robot"] == "widowx" and len(r["survived"]) == 3 and r["seed"] == 0
+    assert all(a > 0.05 for a in r["arm_L"][:2])  # the moving arm carries roll momentum after a sideways push
+    assert all(b > 0 for b in r["body_L"]) and all(0 <= d <= 180 for d in r["roll_deg"])
+    # the push acts at the trunk's centre of mass, 2-3 cm below the arm robot's: a sideways push rolls
+    # it (|J| x lever ~ 100 x 0.026 N·m·s), a fore-aft one has no roll moment
+    assert 1.0 < r["push_L"][0] < 4.0 and r["push_L"][2] < 0.1 * r["push_L"][0]
+    assert all(math.isfinite(s) for s in r["arm_share"][:2])
+    quiet = r["no_push"]  # the extra world without a push: the gait's own swing, smaller than a push's
+    assert 0 <= quiet["body_L"] < max(r["body_L"][:2]) and 0 <= quiet["arm_L"] < max(r["arm_L"][:2])
+    assert "| balance-widowx | widowx | 3 |" in ba.table([r], ["balance-widowx"])
 
 
 def test_from_json_prints_the_table_and_draws_the_figure(tmp_path, capsys):
@@ -92,3 +104,18 @@ def test_from_json_prints_the_table_and_draws_the_figure(tmp_path, capsys):
     assert png.stat().st_size > 10_000
     with pytest.raises(SystemExit):
         ba.main(["--from-json", str(tmp_path / "missing.json")])
+
+
+def test_paired_counts_the_pushes_one_policy_survived_and_the_other_did_not():
+    def r(flags):
+        return {"pushes": len(flags), "survived": flags}
+
+    a, b = r([True] * 10 + [False] * 5), r([False] * 10 + [False] * 5)
+    assert ba.paired(a, b)[:2] == (10, 0)
+    assert ba.paired(a, b)[2] == pytest.approx(2 / 2**10)  # all ten discordant pushes one way
+    assert ba.paired(a, a) == (0, 0, 1.0)
+    only = ba.paired(r([True, True, False, True]), r([False, True, True, True]))
+    assert only == (1, 1, 1.0)
+    assert ba.paired(r([True] * 14 + [False] * 5), r([False] * 14 + [True] * 5))[2] == pytest.approx(0.0636, abs=1e-4)
+    with pytest.raises(ValueError, match="same grid"):
+        ba.paired(r([True]), r([True, False]))
