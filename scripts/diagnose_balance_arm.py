@@ -67,6 +67,7 @@ import numpy as np
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 from diagnose_turn_grip import GripProbe, _body_L, heading_axes, roll_pitch_deg  # noqa: E402
 
+from tailwarp.config import robot_label  # noqa: E402
 from tailwarp.env import make_env  # noqa: E402
 from tailwarp.eval.metrics import push_elevation_deg  # noqa: E402
 from tailwarp.eval.policy import arm_action_columns, arm_held, build_actor, policy_fn  # noqa: E402
@@ -162,8 +163,7 @@ def measure(path: Path, points: np.ndarray, after_s: float, hold_arm: bool = Fal
             impulse_w = p.impulse_Ns[0] * x + p.impulse_Ns[1] * y + np.array([0.0, 0.0, p.impulse_Ns[2]])
             rows.append({**push_response(states, impulse_w, lever), "survived": bool(p.survived)})
         quiet, rows = rows[-1], rows[:-1]
-        robot = str(cfg.robot.name) + ("-locked" if cfg.robot.get("arm_locked", False) else "")
-        return {"checkpoint": str(path), "robot": robot, "hold_arm": hold_arm, "seed": seed,
+        return {"checkpoint": str(path), "robot": robot_label(cfg), "hold_arm": hold_arm, "seed": seed,
                 "pulse_s": float(cfg.task.events.impulse.duration_s), "pushes": len(rows),
                 "no_push": {k: quiet[k] for k in ("arm_L", "body_L")},
                 **{k: [r[k] for r in rows] for k in KEYS + ("survived",)}}
