@@ -48,10 +48,11 @@ it gives a little, so its arm_L is small, not zero.
 One more world walks without a push (J = 0, the same start): its ``arm_L`` and ``body_L`` over the same
 window are the gait's own roll swing, the floor under the pushes' figures (``no push`` in the table).
 
-Printed per checkpoint: the pushes, how many were survived, and the medians of these over all pushes, over
-the survived and over the lost ones (a push whose robot fell before it counts as lost, unmeasured; medians: a push whose total barely changes gives a wild share);
-``arm/body`` is the median of arm_L / body_L. A tail that mattered
-would carry a sizeable share of the body's roll momentum, and more in the pushes survived.
+Printed per checkpoint: the pushes, how many were survived, and the medians of these over all pushes,
+over the survived and over the lost ones (a push whose robot fell before it counts as lost, unmeasured;
+medians, because a push whose total barely changes gives a wild share); ``arm/body`` is the median of
+arm_L / body_L. A tail that mattered would carry a sizeable share of the body's roll momentum, and more
+in the pushes survived.
 """
 
 from __future__ import annotations
