@@ -1,7 +1,7 @@
 """Does the arm take up the push? The angular momentum of the arm's motion after a push, walking.
 
     python scripts/diagnose_balance_arm.py FOLDER [...] [--labels a b ...] [--level-deg 30] [--band 50 100]
-        [--after-s 1.0] [--hold-arm] [--pulse-s 0.5] [--out table.json] [--plot figure.png]
+        [--after-s 1.0] [--hold-arm | --freeze-arm] [--pulse-s 0.5] [--out table.json] [--plot figure.png]
     python scripts/diagnose_balance_arm.py --from-json a.json [...] [--plot figure.png] [--pair A B ...]
         (earlier --out files; --pair compares two of them push by push, repeatable)
 
@@ -30,12 +30,20 @@ heading), N·m·s:
 - ``roll_deg``: the trunk's peak |roll| in that time;
 - ``arm_share``: the arm's signed share of the whole robot's roll momentum change, ΔL_arm / ΔL_total, at
   the step where |ΔL_total| peaks: positive where the arm carries part of what the feet and the push put
-  into the robot, as a tail does (the trunk then takes up less), negative where it adds to the trunk's.
+  into the robot, as a tail does (the trunk then takes up less), negative where it adds to the trunk's;
+- ``arm_com_cm``: how far the arm's joint motion moves the whole robot's centre of mass sideways, along
+  the push, in the trunk's frame (cm, the mean over the window of its change from just before the push):
+  negative where the arm swings its weight against the push, back over the feet the push rolls the robot
+  away from (a restoring moment of gravity, not momentum), positive where it swings with the push. The
+  trunk's own roll and the legs do not count; a held or locked arm has ~0.
 
 ``--pulse-s`` delivers the same impulses over a longer pulse (``task.events.impulse.duration_s``; the
 policies trained on 0.1 s; the push's own moment is taken with the lever at the pulse's start).
 ``--hold-arm`` holds the arm at its nominal pose (``eval.hold_arm``: its actions set to 0, the legs the
-policy's). The robot's start-state noise is drawn for these worlds only, so a push's outcome can differ
+policy's). ``--freeze-arm`` keeps the arm's actions, from each world's push on, at those the policy chose
+just before it: the arm stops answering the push and its servos hold it where it was, a pose of the
+policy's own gait, nearer its training than the nominal pose (the legs still the policy's; the arm's
+observed joint velocities then differ from training, so this too is a what-if). The robot's start-state noise is drawn for these worlds only, so a push's outcome can differ
 from the same push in ``mode=eval``'s full grid.
 
 ``--pair A B`` compares the survival of two labelled policies over the same pushes (the same seed, so the
@@ -64,6 +72,7 @@ import sys
 from pathlib import Path
 
 import numpy as np
+import torch
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 from diagnose_turn_grip import GripProbe, _body_L, heading_axes, roll_pitch_deg  # noqa: E402
@@ -75,7 +84,7 @@ from tailwarp.eval.policy import arm_action_columns, arm_held, build_actor, poli
 from tailwarp.eval.protocols import BalanceSettings, folder_eval_config, impulse_steps, run_balance  # noqa: E402
 from tailwarp.runs import load_policy_checkpoint  # noqa: E402
 
-KEYS = ("arm_L", "body_L", "push_L", "roll_deg", "arm_share")
+KEYS = ("arm_L", "body_L", "push_L", "roll_deg", "arm_share", "arm_com_cm")
 
 
 class PickedPushes(BalanceSettings):
@@ -110,6 +119,9 @@ def push_response(states: list[dict], impulse_w: np.ndarray, lever_w: np.ndarray
     first = states[0]
     arm0 = first["L_arm"] if np.isfinite(first["L_arm"]).all() else None
     arm, body, total, roll = [], [], [], []
+    side = float(np.dot(impulse_w, heading_axes(first["R"])[1]))  # the push's sideways part, heading frame
+    com = np.array([s.get("arm_y", math.nan) for s in states], dtype=float)
+    com_cm = float(np.mean(com - com[0]) * math.copysign(100.0, side)) if abs(side) > 1e-9 else math.nan
     for s in states:
         body.append(float((_body_L(s) - _body_L(first)) @ x))
         total.append(float((s["L_total"] - first["L_total"]) @ x))
@@ -118,14 +130,51 @@ def push_response(states: list[dict], impulse_w: np.ndarray, lever_w: np.ndarray
     peak = int(np.argmax(np.abs(total)))
     share = arm[peak] / total[peak] if arm0 is not None and abs(total[peak]) > 1e-9 else math.nan
     return {"arm_L": float(np.max(np.abs(arm))) if arm0 is not None else math.nan, "body_L": float(np.max(np.abs(body))),
-            "push_L": abs(float(np.cross(lever_w, impulse_w) @ x)), "roll_deg": max(roll), "arm_share": share}
+            "push_L": abs(float(np.cross(lever_w, impulse_w) @ x)), "roll_deg": max(roll), "arm_share": share,
+            "arm_com_cm": com_cm}
+
+
+def arm_com_lateral(probe: GripProbe) -> float:
+    """In ``probe.d``'s current state (after ``probe.state``): the offset (m) along the trunk's y axis,
+    in the trunk's frame, of the whole robot's centre of mass from the trunk's that the arm's moving links
+    (the subtree of its first joint) put there; NaN without an arm. Its change is the arm's sideways shift
+    of the robot's weight."""
+    if not probe.arm_dofs.size:
+        return math.nan
+    m, d = probe.m, probe.d
+    moving = int(m.dof_bodyid[probe.arm_dofs[0]])
+    offset = d.xmat[probe.root].reshape(3, 3).T @ (d.subtree_com[moving] - d.xipos[probe.root])
+    return float(m.body_subtreemass[moving] / probe.mass * offset[1])
+
+
+def arm_frozen_from(policy, arm_columns: torch.Tensor, at: np.ndarray):
+    """``policy`` (one call per control step, from step 0) whose arm actions in world ``i`` stay, from
+    step ``at[i]`` on, at those it chose in step ``at[i]`` (``--freeze-arm``); empty ``arm_columns``:
+    ``policy`` unchanged."""
+    if arm_columns.numel() == 0:
+        return policy
+    at_t, state = torch.as_tensor(at, dtype=torch.long), {"k": 0, "held": None}
+
+    def act(obs) -> torch.Tensor:
+        a = policy(obs).clone()
+        cols = arm_columns.to(a.device)
+        if state["held"] is None:
+            state["held"] = a[:, cols].clone()
+        k, at_d = state["k"], at_t.to(a.device)
+        state["held"][at_d == k] = a[at_d == k][:, cols]
+        late = (at_d < k).nonzero().flatten()
+        a[late.unsqueeze(1), cols.unsqueeze(0)] = state["held"][late]
+        state["k"] = k + 1
+        return a
+
+    return act
 
 
 def measure(path: Path, points: np.ndarray, after_s: float, hold_arm: bool = False, pulse_s: float | None = None,
-            seed: int = 0) -> dict:
+            seed: int = 0, freeze_arm: bool = False) -> dict:
     """Per-push KEYS of the checkpoint or folder ``path`` over the grid ``points``, which were survived, and
     ``no_push``: arm_L and body_L of one more world that walks without a push (``hold_arm``: the arm's
-    actions set to 0; ``pulse_s``: the push's pulse length, default the task's; ``seed``: the env's)."""
+    actions set to 0; ``freeze_arm``: held from the push on, arm_frozen_from; ``pulse_s``: the push's pulse length, default the task's; ``seed``: the env's)."""
     cfg = folder_eval_config(path if path.is_dir() else path.parent)
     if pulse_s is not None:
         cfg.task.events.impulse.duration_s = float(pulse_s)
@@ -135,8 +184,14 @@ def measure(path: Path, points: np.ndarray, after_s: float, hold_arm: bool = Fal
     try:
         actor, _ = build_actor(load_policy_checkpoint(path), cfg, env.get_observations().to("cpu"))
         act = policy_fn(actor.to(env.device))
+        s = PickedPushes(points)
+        at = impulse_steps(env, s, len(points))
+        if hold_arm and freeze_arm:
+            raise ValueError("hold_arm and freeze_arm: choose one")
         if hold_arm:
             act = arm_held(act, arm_action_columns(env))
+        if freeze_arm:
+            act = arm_frozen_from(act, arm_action_columns(env), at)
         sim, recorded = env.sim, []
 
         def policy(obs):
@@ -144,16 +199,16 @@ def measure(path: Path, points: np.ndarray, after_s: float, hold_arm: bool = Fal
                              sim.ctrl.cpu().numpy().copy()))  # the state the action is chosen in, t = k·dt
             return act(obs)
 
-        s = PickedPushes(points)
         result, _ = run_balance(env, policy, s)
-        at = impulse_steps(env, s, len(points))
         probe = GripProbe(env.robot)
         rows = []
         for i, p in enumerate(result):
             last = int(at[i]) + int(round(after_s / env.dt))
             if p.fell_at_s is not None:
                 last = min(last, int(round(p.fell_at_s / env.dt)) - 1)
-            states = [probe.state(*(r[i] for r in recorded[k])) for k in range(int(at[i]), min(last, len(recorded) - 1) + 1)]
+            states = []
+            for k in range(int(at[i]), min(last, len(recorded) - 1) + 1):
+                states.append({**probe.state(*(r[i] for r in recorded[k])), "arm_y": arm_com_lateral(probe)})
             if not states:  # it fell before the push: nothing to measure, and not survived
                 rows.append({**{k: math.nan for k in KEYS}, "survived": bool(p.survived)})
                 continue
@@ -164,7 +219,7 @@ def measure(path: Path, points: np.ndarray, after_s: float, hold_arm: bool = Fal
             impulse_w = p.impulse_Ns[0] * x + p.impulse_Ns[1] * y + np.array([0.0, 0.0, p.impulse_Ns[2]])
             rows.append({**push_response(states, impulse_w, lever), "survived": bool(p.survived)})
         quiet, rows = rows[-1], rows[:-1]
-        return {"checkpoint": str(path), "robot": robot_label(cfg), "hold_arm": hold_arm, "seed": seed,
+        return {"checkpoint": str(path), "robot": robot_label(cfg), "hold_arm": hold_arm, "freeze_arm": freeze_arm, "seed": seed,
                 "pulse_s": float(cfg.task.events.impulse.duration_s), "pushes": len(rows),
                 "no_push": {k: quiet[k] for k in ("arm_L", "body_L")},
                 **{k: [r[k] for r in rows] for k in KEYS + ("survived",)}}
@@ -193,24 +248,26 @@ def _median(values) -> float:
 
 
 def table(results: list[dict], labels: list[str]) -> str:
-    """Markdown: per checkpoint, survived pushes and the medians (all / survived / lost) of KEYS."""
+    """Markdown: per checkpoint, survived pushes and the medians (all / survived / lost) of KEYS (results
+    written before arm_com_cm existed show it as nan)."""
     head = ("| policy | robot | pushes | survived | arm_L all / survived / lost | body_L all / survived / lost "
-            "| arm/body | arm_share all / survived / lost | push_L | roll_deg survived / lost | no push: arm_L / body_L |")
-    rows = [head, "|" + "---|" * 11]
+            "| arm/body | arm_share all / survived / lost | arm_com_cm all / survived / lost | push_L "
+            "| roll_deg survived / lost | no push: arm_L / body_L |")
+    rows = [head, "|" + "---|" * 12]
     for label, r in zip(labels, results):
         ok = np.array(r["survived"], dtype=bool)
 
         def three(key):
-            v = np.array(r[key], dtype=float)
+            v = np.array(r.get(key, [math.nan] * r["pushes"]), dtype=float)  # arm_com_cm: since session 24
             return " / ".join(f"{_median(part):.2f}" for part in (v, v[ok], v[~ok]))
 
         share = _median([a / b for a, b in zip(r["arm_L"], r["body_L"]) if b > 0])
         rv = np.array(r["roll_deg"], dtype=float)
         quiet = r.get("no_push") or {}
-        robot = r["robot"] + ", arm held" * bool(r.get("hold_arm")) + (
+        robot = r["robot"] + ", arm held" * bool(r.get("hold_arm")) + ", arm frozen at the push" * bool(r.get("freeze_arm")) + (
             f", {r['pulse_s']:g} s pulse" if r.get("pulse_s") not in (None, 0.1) else "")
         rows.append(f"| {label} | {robot} | {r['pushes']} | {int(ok.sum())} ({ok.mean():.0%}) | {three('arm_L')} "
-                    f"| {three('body_L')} | {share:.2f} | {three('arm_share')} | {_median(r['push_L']):.2f} | {_median(rv[ok]):.0f} / {_median(rv[~ok]):.0f} "
+                    f"| {three('body_L')} | {share:.2f} | {three('arm_share')} | {three('arm_com_cm')} | {_median(r['push_L']):.2f} | {_median(rv[ok]):.0f} / {_median(rv[~ok]):.0f} "
                     f"| {quiet.get('arm_L', math.nan):.2f} / {quiet.get('body_L', math.nan):.2f} |")
     return "\n".join(rows)
 
@@ -275,7 +332,10 @@ def main(argv=None) -> None:
     ap.add_argument("--band", type=float, nargs=2, default=(50.0, 100.0), metavar=("LO", "HI"),
                     help="push sizes in N·s (default 50 100, the paper's training range)")
     ap.add_argument("--after-s", type=float, default=1.0, help="seconds after the push to follow (default 1.0)")
-    ap.add_argument("--hold-arm", action="store_true", help="hold the arm at its nominal pose (eval.hold_arm)")
+    hold = ap.add_mutually_exclusive_group()
+    hold.add_argument("--hold-arm", action="store_true", help="hold the arm at its nominal pose (eval.hold_arm)")
+    hold.add_argument("--freeze-arm", action="store_true",
+                      help="from each push on, keep the arm's actions at those chosen just before it")
     ap.add_argument("--with-x-axis", action="store_true", help="add the grid's fore-aft pushes (no roll of their own)")
     ap.add_argument("--pulse-s", type=float, help="the push's pulse length in s (default: the policy's task, 0.1)")
     ap.add_argument("--out", type=Path, help="write the per-push measures here (JSON)")
@@ -317,20 +377,22 @@ def main(argv=None) -> None:
     if not len(points):
         ap.error(f"no grid point within {args.level_deg}° of the horizontal with |J| in {args.band}")
     held = (", the arm held at its nominal pose" if args.hold_arm else "") + (
+        ", the arm frozen from the push on" if args.freeze_arm else "") + (
         f", pulses of {args.pulse_s:g} s" if args.pulse_s is not None else "")
     print(f"[balance-arm] {len(points)} {'' if args.with_x_axis else 'sideways '}pushes within {args.level_deg:g}° of the horizontal, "
           f"{args.band[0]:g}-{args.band[1]:g} N·s; following {args.after_s:g} s after each{held}", flush=True)
     results = []
     for label, path in zip(labels, args.checkpoints):
         print(f"[balance-arm] {label}: {path}", flush=True)
-        results.append(measure(path, points, args.after_s, args.hold_arm, args.pulse_s))
+        results.append(measure(path, points, args.after_s, args.hold_arm, args.pulse_s, freeze_arm=args.freeze_arm))
     print(table(results, labels))
     if args.plot:
         plot(results, labels, args.plot)
     if args.out:
         args.out.parent.mkdir(parents=True, exist_ok=True)
         args.out.write_text(json.dumps({"labels": labels, "level_deg": args.level_deg, "band": list(args.band),
-                                        "after_s": args.after_s, "hold_arm": args.hold_arm, "x_axis": args.with_x_axis,
+                                        "after_s": args.after_s, "hold_arm": args.hold_arm,
+                                        "freeze_arm": args.freeze_arm, "x_axis": args.with_x_axis,
                                         "results": [_to_json(r) for r in results]}, separators=(",", ":")))
         print(f"[balance-arm] wrote {args.out}")
 

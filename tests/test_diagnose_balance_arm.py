@@ -8,9 +8,11 @@ from pathlib import Path
 import numpy as np
 import pytest
 from envtools import load_script
+from omegaconf import OmegaConf
 
 from tailwarp.eval.metrics import push_elevation_deg
 from tailwarp.eval.protocols import BalanceSettings
+from tailwarp.robots.assembly import build_robot, load_robot_cfg
 
 REPO = Path(__file__).resolve().parents[1]
 ba = load_script("diagnose_balance_arm")
@@ -55,6 +57,46 @@ def test_arm_share_is_the_arms_signed_part_of_the_robots_roll_momentum_at_its_pe
     assert mid["body_L"] == pytest.approx(1.5)  # 2.0 - 0.5 at the peak; 0.4 - 0.8 = -0.4 after it
 
 
+def test_arm_com_cm_is_the_arms_mean_sideways_shift_of_the_centre_of_mass_along_the_push():
+    def st(y, R=None):
+        return {**_state([0, 0, 0], [0, 0, 0], R), "arm_y": y}
+
+    states = [st(0.01), st(0.0), st(-0.01)]  # the arm's weight goes 0, 1, 2 cm to the right
+    to_left = ba.push_response(states, np.array([0.0, 70.0, 0.0]), np.zeros(3))
+    assert to_left["arm_com_cm"] == pytest.approx(-1.0)  # against a push to the left
+    assert ba.push_response(states, np.array([0.0, -70.0, 0.0]), np.zeros(3))["arm_com_cm"] == pytest.approx(1.0)
+    assert math.isnan(ba.push_response(states, np.array([70.0, 0.0, 0.0]), np.zeros(3))["arm_com_cm"])
+    bare = ba.push_response([_state([0, 0, 0], [math.nan] * 3)] * 2, np.array([0.0, 70.0, 0.0]), np.zeros(3))
+    assert math.isnan(bare["arm_com_cm"])
+    yaw = math.pi / 2  # the trunk faces world +y: its left is world -x
+    R = np.array([[math.cos(yaw), -math.sin(yaw), 0], [math.sin(yaw), math.cos(yaw), 0], [0, 0, 1]])
+    turned = ba.push_response([st(0.0, R), st(0.02, R)], np.array([-70.0, 0.0, 0.0]), np.zeros(3))
+    assert turned["arm_com_cm"] == pytest.approx(1.0)  # with the push, to the trunk's left
+
+
+def test_arm_com_lateral_is_the_arms_part_of_the_robots_centre_of_mass_in_the_trunks_frame():
+    robot = build_robot(load_robot_cfg("widowx"), OmegaConf.load(REPO / "conf" / "sim" / "default.yaml"))
+    probe = ba.GripProbe(robot)
+    m, d = probe.m, probe.d
+
+    def at(waist_rad, trunk_yaw=0.0):
+        q = m.key_qpos[robot.nominal_key_id].copy()
+        q[3:7] = [math.cos(trunk_yaw / 2), 0, 0, math.sin(trunk_yaw / 2)]
+        q[robot.qpos_adr[robot.arm_ids[0]]] += waist_rad
+        probe.state(q, np.zeros(m.nv), np.zeros(m.nu))
+        R = d.xmat[probe.root].reshape(3, 3)
+        whole = (R.T @ (d.subtree_com[probe.root] - d.xipos[probe.root]))[1]  # every body, the trunk's frame
+        return ba.arm_com_lateral(probe), whole
+
+    a0, w0 = at(0.0)
+    a1, w1 = at(0.6)
+    assert abs(a1 - a0) > 0.002  # turning the waist swings the arm's weight sideways, millimetres of CoM
+    assert a1 - a0 == pytest.approx(w1 - w0, abs=1e-9)  # only the arm moved relative to the trunk
+    assert at(0.6, trunk_yaw=1.0)[0] == pytest.approx(a1, abs=1e-9)  # the trunk's frame: its heading does not count
+    bare = build_robot(load_robot_cfg("none"), OmegaConf.load(REPO / "conf" / "sim" / "default.yaml"))
+    assert math.isnan(ba.arm_com_lateral(ba.GripProbe(bare)))
+
+
 def test_roll_is_taken_about_the_trunks_heading_and_the_push_moment_about_the_centre_of_mass():
     yaw = math.pi / 2  # the trunk faces world +y: its roll axis is world y
     R = np.array([[math.cos(yaw), -math.sin(yaw), 0], [math.sin(yaw), math.cos(yaw), 0], [0, 0, 1]])
@@ -80,6 +122,7 @@ def test_the_shipped_walking_widowx_policy_moves_its_arm_after_a_push():
     # it (|J| x lever ~ 100 x 0.026 N·m·s), a fore-aft one has no roll moment
     assert 1.0 < r["push_L"][0] < 4.0 and r["push_L"][2] < 0.1 * r["push_L"][0]
     assert all(math.isfinite(s) for s in r["arm_share"][:2])
+    assert all(math.isfinite(c) and abs(c) < 5.0 for c in r["arm_com_cm"][:2]) and math.isnan(r["arm_com_cm"][2])
     quiet = r["no_push"]  # the extra world without a push: the gait's own swing, smaller than a push's
     assert 0 <= quiet["body_L"] < max(r["body_L"][:2]) and 0 <= quiet["arm_L"] < max(r["arm_L"][:2])
     assert "| balance-widowx | widowx | 3 |" in ba.table([r], ["balance-widowx"])
@@ -119,3 +162,21 @@ def test_paired_counts_the_pushes_one_policy_survived_and_the_other_did_not():
     assert ba.paired(r([True] * 14 + [False] * 5), r([False] * 14 + [True] * 5))[2] == pytest.approx(0.0636, abs=1e-4)
     with pytest.raises(ValueError, match="same grid"):
         ba.paired(r([True]), r([True, False]))
+
+
+def test_freeze_arm_keeps_each_worlds_arm_actions_from_its_push_on():
+    import torch
+
+    calls = {"k": 0}
+
+    def policy(obs):  # 3 worlds, 4 actions (the last two the arm's), each value the step count
+        calls["k"] += 1
+        return torch.full((3, 4), float(calls["k"]))
+
+    act = ba.arm_frozen_from(policy, torch.tensor([2, 3]), np.array([1, 3, 10]))
+    out = [act(None) for _ in range(6)]
+    assert [float(a[0, 2]) for a in out] == [1, 2, 2, 2, 2, 2]  # world 0 pushed at step 1: held from step 2
+    assert [float(a[1, 3]) for a in out] == [1, 2, 3, 4, 4, 4]
+    assert [float(a[2, 2]) for a in out] == [1, 2, 3, 4, 5, 6]  # not pushed yet
+    assert [float(a[0, 1]) for a in out] == [1, 2, 3, 4, 5, 6]  # the legs stay the policy's
+    assert ba.arm_frozen_from(policy, torch.tensor([], dtype=torch.long), np.array([0, 0, 0])) is policy
