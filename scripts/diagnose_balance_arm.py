@@ -173,7 +173,8 @@ def arm_frozen_from(policy, arm_columns: torch.Tensor, at: np.ndarray):
 def measure(path: Path, points: np.ndarray, after_s: float, hold_arm: bool = False, pulse_s: float | None = None,
             seed: int = 0, freeze_arm: bool = False) -> dict:
     """Per-push KEYS of the checkpoint or folder ``path`` over the grid ``points``, which were survived, and
-    ``no_push``: arm_L and body_L of one more world that walks without a push (``hold_arm``: the arm's
+    ``no_push``: arm_L, body_L and survived of one more world that walks without a push (its arm held or
+    frozen alike, from the same step: a control for the what-ifs; ``hold_arm``: the arm's
     actions set to 0; ``freeze_arm``: held from the push on, arm_frozen_from; ``pulse_s``: the push's pulse length, default the task's; ``seed``: the env's)."""
     cfg = folder_eval_config(path if path.is_dir() else path.parent)
     if pulse_s is not None:
@@ -221,7 +222,7 @@ def measure(path: Path, points: np.ndarray, after_s: float, hold_arm: bool = Fal
         quiet, rows = rows[-1], rows[:-1]
         return {"checkpoint": str(path), "robot": robot_label(cfg), "hold_arm": hold_arm, "freeze_arm": freeze_arm, "seed": seed,
                 "pulse_s": float(cfg.task.events.impulse.duration_s), "pushes": len(rows),
-                "no_push": {k: quiet[k] for k in ("arm_L", "body_L")},
+                "no_push": {**{k: quiet[k] for k in ("arm_L", "body_L")}, "survived": quiet["survived"]},
                 **{k: [r[k] for r in rows] for k in KEYS + ("survived",)}}
     finally:
         env.close()
@@ -231,7 +232,8 @@ def _to_json(result: dict) -> dict:
     """``result`` with NaN as null (standard JSON) and the measures rounded to 0.1 mN·m·s / 0.1 mdeg."""
     out = {k: [None if v != v else round(v, 4) for v in result[k]] if k in KEYS else result[k] for k in result}
     if "no_push" in result:
-        out["no_push"] = {k: None if v != v else round(v, 4) for k, v in result["no_push"].items()}
+        out["no_push"] = {k: v if isinstance(v, bool) else None if v != v else round(v, 4)
+                          for k, v in result["no_push"].items()}
     return out
 
 
@@ -252,7 +254,7 @@ def table(results: list[dict], labels: list[str]) -> str:
     written before arm_com_cm existed show it as nan)."""
     head = ("| policy | robot | pushes | survived | arm_L all / survived / lost | body_L all / survived / lost "
             "| arm/body | arm_share all / survived / lost | arm_com_cm all / survived / lost | push_L "
-            "| roll_deg survived / lost | no push: arm_L / body_L |")
+            "| roll_deg survived / lost | no push: arm_L / body_L (fell: it did not walk on) |")
     rows = [head, "|" + "---|" * 12]
     for label, r in zip(labels, results):
         ok = np.array(r["survived"], dtype=bool)
@@ -268,7 +270,7 @@ def table(results: list[dict], labels: list[str]) -> str:
             f", {r['pulse_s']:g} s pulse" if r.get("pulse_s") not in (None, 0.1) else "")
         rows.append(f"| {label} | {robot} | {r['pushes']} | {int(ok.sum())} ({ok.mean():.0%}) | {three('arm_L')} "
                     f"| {three('body_L')} | {share:.2f} | {three('arm_share')} | {three('arm_com_cm')} | {_median(r['push_L']):.2f} | {_median(rv[ok]):.0f} / {_median(rv[~ok]):.0f} "
-                    f"| {quiet.get('arm_L', math.nan):.2f} / {quiet.get('body_L', math.nan):.2f} |")
+                    f"| {quiet.get('arm_L', math.nan):.2f} / {quiet.get('body_L', math.nan):.2f}{' (fell)' * (quiet.get('survived') is False)} |")
     return "\n".join(rows)
 
 

@@ -124,6 +124,7 @@ def test_the_shipped_walking_widowx_policy_moves_its_arm_after_a_push():
     assert all(math.isfinite(s) for s in r["arm_share"][:2])
     assert all(math.isfinite(c) and abs(c) < 5.0 for c in r["arm_com_cm"][:2]) and math.isnan(r["arm_com_cm"][2])
     quiet = r["no_push"]  # the extra world without a push: the gait's own swing, smaller than a push's
+    assert quiet["survived"] is True  # and it walks on
     assert 0 <= quiet["body_L"] < max(r["body_L"][:2]) and 0 <= quiet["arm_L"] < max(r["arm_L"][:2])
     assert "| balance-widowx | widowx | 3 |" in ba.table([r], ["balance-widowx"])
 
@@ -180,3 +181,11 @@ def test_freeze_arm_keeps_each_worlds_arm_actions_from_its_push_on():
     assert [float(a[2, 2]) for a in out] == [1, 2, 3, 4, 5, 6]  # not pushed yet
     assert [float(a[0, 1]) for a in out] == [1, 2, 3, 4, 5, 6]  # the legs stay the policy's
     assert ba.arm_frozen_from(policy, torch.tensor([], dtype=torch.long), np.array([0, 0, 0])) is policy
+
+
+def test_the_table_flags_a_no_push_world_that_fell():
+    r = {"robot": "widowx", "pushes": 1, "survived": [True], "arm_L": [0.1], "body_L": [1.0], "push_L": [2.0],
+         "roll_deg": [5.0], "arm_share": [0.1], "arm_com_cm": [-0.2], "no_push": {"arm_L": 0.0, "body_L": 0.1}}
+    assert "(fell)" not in ba.table([{**r, "no_push": {**r["no_push"], "survived": True}}], ["a"])
+    assert ba.table([{**r, "no_push": {**r["no_push"], "survived": False}}], ["a"]).endswith("0.00 / 0.10 (fell) |")
+    assert "| -0.20 / -0.20 / nan |" in ba.table([r], ["a"])  # arm_com_cm: all / survived / lost
