@@ -72,7 +72,6 @@ import sys
 from pathlib import Path
 
 import numpy as np
-import torch
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 from diagnose_turn_grip import GripProbe, _body_L, heading_axes, roll_pitch_deg  # noqa: E402
@@ -80,7 +79,7 @@ from diagnose_turn_grip import GripProbe, _body_L, heading_axes, roll_pitch_deg 
 from tailwarp.config import robot_label  # noqa: E402
 from tailwarp.env import make_env  # noqa: E402
 from tailwarp.eval.metrics import push_elevation_deg  # noqa: E402
-from tailwarp.eval.policy import arm_action_columns, arm_held, build_actor, policy_fn  # noqa: E402
+from tailwarp.eval.policy import arm_action_columns, arm_frozen_from, arm_held, build_actor, policy_fn  # noqa: E402
 from tailwarp.eval.protocols import BalanceSettings, folder_eval_config, impulse_steps, run_balance  # noqa: E402
 from tailwarp.runs import load_policy_checkpoint  # noqa: E402
 
@@ -147,35 +146,12 @@ def arm_com_lateral(probe: GripProbe) -> float:
     return float(m.body_subtreemass[moving] / probe.mass * offset[1])
 
 
-def arm_frozen_from(policy, arm_columns: torch.Tensor, at: np.ndarray):
-    """``policy`` (one call per control step, from step 0) whose arm actions in world ``i`` stay, from
-    step ``at[i]`` on, at those it chose in step ``at[i]`` (``--freeze-arm``); empty ``arm_columns``:
-    ``policy`` unchanged."""
-    if arm_columns.numel() == 0:
-        return policy
-    at_t, state = torch.as_tensor(at, dtype=torch.long), {"k": 0, "held": None}
-
-    def act(obs) -> torch.Tensor:
-        a = policy(obs).clone()
-        cols = arm_columns.to(a.device)
-        if state["held"] is None:
-            state["held"] = a[:, cols].clone()
-        k, at_d = state["k"], at_t.to(a.device)
-        state["held"][at_d == k] = a[at_d == k][:, cols]
-        late = (at_d < k).nonzero().flatten()
-        a[late.unsqueeze(1), cols.unsqueeze(0)] = state["held"][late]
-        state["k"] = k + 1
-        return a
-
-    return act
-
-
 def measure(path: Path, points: np.ndarray, after_s: float, hold_arm: bool = False, pulse_s: float | None = None,
             seed: int = 0, freeze_arm: bool = False) -> dict:
     """Per-push KEYS of the checkpoint or folder ``path`` over the grid ``points``, which were survived, and
     ``no_push``: arm_L, body_L and survived of one more world that walks without a push (its arm held or
     frozen alike, from the same step: a control for the what-ifs; ``hold_arm``: the arm's
-    actions set to 0; ``freeze_arm``: held from the push on, arm_frozen_from; ``pulse_s``: the push's pulse length, default the task's; ``seed``: the env's)."""
+    actions set to 0; ``freeze_arm``: held from the push on, tailwarp.eval.policy.arm_frozen_from; ``pulse_s``: the push's pulse length, default the task's; ``seed``: the env's)."""
     cfg = folder_eval_config(path if path.is_dir() else path.parent)
     if pulse_s is not None:
         cfg.task.events.impulse.duration_s = float(pulse_s)

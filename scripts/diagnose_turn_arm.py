@@ -12,6 +12,9 @@ per commanded speed:
 - falls and the median push-out (the evaluation's definition), as trained and with the arm held at
   its nominal pose (its actions set to 0, the legs still the policy's). A what-if: the legs' policy
   was trained with the arm moving, so holding it is off their training distribution;
+- and with the arm frozen at the command (tailwarp.eval.policy.arm_frozen_from: from the command on its
+  actions stay at those chosen just before it, a pose of the running gait): the arm stops answering the
+  turn, without being put where the legs never saw it;
 - with `--arm-noise STD`, also with noise of that std added to the arm's actions (the legs' mean
   actions unchanged): the arm as PPO samples it in training (the preset's cap, 0.8), which the legs
   learn to ride;
@@ -28,8 +31,8 @@ import numpy as np
 import torch
 
 from tailwarp.env import make_env
-from tailwarp.eval.policy import arm_action_columns, arm_held, folder_policy
-from tailwarp.eval.protocols import TurnSettings, folder_eval_config, run_turn
+from tailwarp.eval.policy import arm_action_columns, arm_frozen_from, arm_held, folder_policy
+from tailwarp.eval.protocols import TurnSettings, command_steps, folder_eval_config, run_turn
 from tailwarp.terms.rewards import action_smoothness, joint_vel_sq, torque_sq
 
 PENALTIES = (("joint_velocity", joint_vel_sq), ("torque", torque_sq), ("smoothness", action_smoothness))
@@ -60,7 +63,8 @@ def arm_noisy(policy, arm_columns: torch.Tensor, std: float, seed: int = 0):
     return act
 
 
-def run(folder: str, speeds: list[float], repeats: int, hold_arm: bool, arm_noise: float = 0.0) -> list[dict]:
+def run(folder: str, speeds: list[float], repeats: int, hold_arm: bool, arm_noise: float = 0.0,
+        freeze_arm: bool = False) -> list[dict]:
     cfg = folder_eval_config(folder)
     s = TurnSettings(speeds_mps=tuple(speeds), repeats=repeats)
     env = make_env(cfg, num_envs=len(speeds) * repeats)
@@ -70,6 +74,10 @@ def run(folder: str, speeds: list[float], repeats: int, hold_arm: bool, arm_nois
             act = arm_held(act, arm_action_columns(env))
         if arm_noise > 0:
             act = arm_noisy(act, arm_action_columns(env), arm_noise)
+        if freeze_arm:  # worlds in run_turn's order (speed, repeat); the policy sees the command from its
+            # step on (its arm answers at once), so keep the actions chosen one step before it
+            at = command_steps(env, s, [k for _ in speeds for k in range(repeats)]) - 1
+            act = arm_frozen_from(act, arm_action_columns(env), at)
         lateral, penalties = [], []
         general = cfg.task.rewards.general
         k = [float(general[name].k) for name, _ in PENALTIES]
@@ -119,11 +127,12 @@ def main(argv=None) -> None:
     torch.manual_seed(0)
     print("| policy | commanded (m/s) | falls | median push-out (m) | arm lateral offset, 0.5 s before / 1 s after the command / peak after (m, + = inside) |")
     print("|---|---|---|---|---|")
-    variants = [("as trained", False, 0.0), ("arm held at nominal", True, 0.0)]
+    variants = [("as trained", {}), ("arm held at nominal", {"hold_arm": True}),
+                ("arm frozen at the command", {"freeze_arm": True})]
     if args.arm_noise > 0:
-        variants.append((f"arm noise std {args.arm_noise:g}", False, args.arm_noise))
-    rows = {label: run(f"{args.zoo}/turn-widowx", speeds, args.repeats, hold, noise) for label, hold, noise in variants}
-    for label, _, _ in variants:
+        variants.append((f"arm noise std {args.arm_noise:g}", {"arm_noise": args.arm_noise}))
+    rows = {label: run(f"{args.zoo}/turn-widowx", speeds, args.repeats, **{"hold_arm": False, **kw}) for label, kw in variants}
+    for label, _ in variants:
         for r in rows[label]:
             print(f"| {label} | {r['speed']:g} | {r['falls']}/{r['episodes']} | {r['pushout_m']:.2f} | "
                   f"{r['lateral_before_m']:+.3f} / {r['lateral_after_m']:+.3f} / {r['lateral_peak_m']:+.3f} |")
@@ -131,7 +140,7 @@ def main(argv=None) -> None:
     print(f"\nTable I penalties, k·f per step in the second after the command, legs / arm ({', '.join(names)}):")
     print("| policy | commanded (m/s) | " + " | ".join(names) + " |")
     print("|---|---|" + "---|" * len(names))
-    for label, _, _ in variants:
+    for label, _ in variants:
         for r in rows[label]:
             pen = r["penalties"]
             print(f"| {label} | {r['speed']:g} | " + " | ".join(f"{pen['legs'][n]:.3f} / {pen['arm'][n]:.3f}" for n in names) + " |")

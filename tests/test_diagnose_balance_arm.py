@@ -165,24 +165,6 @@ def test_paired_counts_the_pushes_one_policy_survived_and_the_other_did_not():
         ba.paired(r([True]), r([True, False]))
 
 
-def test_freeze_arm_keeps_each_worlds_arm_actions_from_its_push_on():
-    import torch
-
-    calls = {"k": 0}
-
-    def policy(obs):  # 3 worlds, 4 actions (the last two the arm's), each value the step count
-        calls["k"] += 1
-        return torch.full((3, 4), float(calls["k"]))
-
-    act = ba.arm_frozen_from(policy, torch.tensor([2, 3]), np.array([1, 3, 10]))
-    out = [act(None) for _ in range(6)]
-    assert [float(a[0, 2]) for a in out] == [1, 2, 2, 2, 2, 2]  # world 0 pushed at step 1: held from step 2
-    assert [float(a[1, 3]) for a in out] == [1, 2, 3, 4, 4, 4]
-    assert [float(a[2, 2]) for a in out] == [1, 2, 3, 4, 5, 6]  # not pushed yet
-    assert [float(a[0, 1]) for a in out] == [1, 2, 3, 4, 5, 6]  # the legs stay the policy's
-    assert ba.arm_frozen_from(policy, torch.tensor([], dtype=torch.long), np.array([0, 0, 0])) is policy
-
-
 def test_the_table_flags_a_no_push_world_that_fell():
     r = {"robot": "widowx", "pushes": 1, "survived": [True], "arm_L": [0.1], "body_L": [1.0], "push_L": [2.0],
          "roll_deg": [5.0], "arm_share": [0.1], "arm_com_cm": [-0.2], "no_push": {"arm_L": 0.0, "body_L": 0.1}}

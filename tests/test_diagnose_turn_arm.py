@@ -55,3 +55,15 @@ def test_arm_noise_is_added_to_the_arm_columns_only_and_is_seeded():
     assert torch.equal(a[:, :3], mean[:, :3]) and torch.equal(a, b)
     assert a[:, 3:].std(0).sub(0.8).abs().max() < 0.05 and a[:, 3:].mean(0).abs().max() < 0.06
     assert torch.equal(mean, torch.zeros(2000, 5))  # the policy's own output is left alone
+
+
+@pytest.mark.skipif(not (ZOO / "policy.pt").is_file(), reason="no shipped turn-widowx policy")
+def test_arm_frozen_at_the_command_stays_where_it_was():
+    (trained,) = ta.run(str(ZOO), [3.0], 1, hold_arm=False)
+    (row,) = ta.run(str(ZOO), [3.0], 1, hold_arm=False, freeze_arm=True)
+    assert row["episodes"] == 1
+    # from the step before the command on, the arm's targets never change: all but no smoothness cost after
+    # it (the window's first step still holds the last change before the freeze)
+    frozen, moving = row["penalties"]["arm"]["smoothness"], trained["penalties"]["arm"]["smoothness"]
+    assert moving < -0.1 and -0.01 * abs(moving) < frozen <= 0.0
+    assert trained["penalties"]["legs"]["smoothness"] < 0 and row["penalties"]["legs"]["smoothness"] < 0

@@ -471,3 +471,23 @@ def test_mode_eval_balance_with_an_impulse_spread_pushes_each_world_at_its_own_t
     m = json.loads((out / "metrics.json").read_text())
     assert len(m["grid"]) == len(s.impulses())
     assert '"impulse_spread_s": 0.3' in (out / "results.md").read_text()
+
+
+def test_arm_frozen_from_keeps_each_worlds_arm_actions_from_its_step_on():
+    import torch
+
+    from tailwarp.eval.policy import arm_frozen_from
+
+    calls = {"k": 0}
+
+    def policy(obs):  # 3 worlds, 4 actions (the last two the arm's), each value the step count
+        calls["k"] += 1
+        return torch.full((3, 4), float(calls["k"]))
+
+    act = arm_frozen_from(policy, torch.tensor([2, 3]), np.array([1, 3, 10]))
+    out = [act(None) for _ in range(6)]
+    assert [float(a[0, 2]) for a in out] == [1, 2, 2, 2, 2, 2]  # world 0 pushed at step 1: held from step 2
+    assert [float(a[1, 3]) for a in out] == [1, 2, 3, 4, 4, 4]
+    assert [float(a[2, 2]) for a in out] == [1, 2, 3, 4, 5, 6]  # not pushed yet
+    assert [float(a[0, 1]) for a in out] == [1, 2, 3, 4, 5, 6]  # the legs stay the policy's
+    assert arm_frozen_from(policy, torch.tensor([], dtype=torch.long), np.array([0, 0, 0])) is policy

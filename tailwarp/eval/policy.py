@@ -247,3 +247,25 @@ def arm_held(policy, arm_columns: torch.Tensor):
         return a
 
     return act
+
+
+def arm_frozen_from(policy, arm_columns: torch.Tensor, at):
+    """``policy`` (called once per control step, from step 0) whose arm actions in world ``i`` stay, from
+    step ``at[i]`` (``[N]``) on, at those it chose in step ``at[i]``: the arm stops answering what comes
+    then (a push, a turn command) and its servos hold it at a pose of the policy's own gait, nearer the
+    legs' training than ``arm_held``'s nominal pose. ``arm_columns`` as ``arm_held``'s (empty: ``policy``
+    unchanged). A what-if too: the arm's observed joint velocities then read ~0."""
+    if arm_columns.numel() == 0:
+        return policy
+    at_t, state = torch.as_tensor(at, dtype=torch.long).unsqueeze(1), {"k": 0, "held": None}
+
+    def act(obs: TensorDict) -> torch.Tensor:  # batched, no host sync
+        a = policy(obs).clone()
+        cols, at_d, k = arm_columns.to(a.device), at_t.to(a.device), state["k"]
+        arm = a[:, cols]
+        held = torch.where(at_d == k, arm, arm if state["held"] is None else state["held"])
+        a[:, cols] = torch.where(at_d < k, held, arm)
+        state["held"], state["k"] = held, k + 1
+        return a
+
+    return act
