@@ -1,6 +1,7 @@
 """What does the WidowX turn policy do with its arm in a 135° turn, and what is that worth?
 
     python scripts/diagnose_turn_arm.py [--zoo runs/zoo] [--speeds 3.0,4.5] [--repeats 8] [--arm-noise 0.8]
+        [--command-spread-s 0.4]
 
 The paper (Fig. dis1): while turning, the arm swings to the side opposite the centrifugal force (the
 inside of the turn) and back to the centre after it. For the shipped WidowX turn policy, in the
@@ -64,9 +65,9 @@ def arm_noisy(policy, arm_columns: torch.Tensor, std: float, seed: int = 0):
 
 
 def run(folder: str, speeds: list[float], repeats: int, hold_arm: bool, arm_noise: float = 0.0,
-        freeze_arm: bool = False) -> list[dict]:
+        freeze_arm: bool = False, command_spread_s: float = 0.0) -> list[dict]:
     cfg = folder_eval_config(folder)
-    s = TurnSettings(speeds_mps=tuple(speeds), repeats=repeats)
+    s = TurnSettings(speeds_mps=tuple(speeds), repeats=repeats, command_spread_s=command_spread_s)
     env = make_env(cfg, num_envs=len(speeds) * repeats)
     try:
         act = folder_policy(folder, cfg, env)
@@ -97,18 +98,22 @@ def run(folder: str, speeds: list[float], repeats: int, hold_arm: bool, arm_nois
         for v in speeds:
             idx = [i for i, tr in enumerate(traces) if tr.speed_mps == v]
             ok = [i for i in idx if traces[i].fell_at_s is None]
-            t_cmd = traces[idx[0]].t_cmd
-            before = (t >= t_cmd - 0.5) & (t < t_cmd)
-            after = (t >= t_cmd) & (t < t_cmd + 1.0)
+            # each world's own windows (its command time differs with a spread)
+            before = {i: (t >= traces[i].t_cmd - 0.5) & (t < traces[i].t_cmd) for i in ok}
+            after = {i: (t >= traces[i].t_cmd) & (t < traces[i].t_cmd + 1.0) for i in ok}
             push = [traces[i].metrics()["pushout_max_m"] for i in ok]
+
+            def mean(x, window):  # x [T, ..., N]: the mean of ok worlds' samples in their windows
+                return float(np.mean(np.concatenate([x[window[i], ..., i].ravel() for i in ok]))) if ok else math.nan
+
             rows.append({
                 "speed": v, "falls": len(idx) - len(ok), "episodes": len(idx),
                 "pushout_m": float(np.median(push)) if push else math.nan,
-                "lateral_before_m": float(sign * lat[before][:, ok].mean()) if ok else math.nan,
-                "lateral_after_m": float(sign * lat[after][:, ok].mean()) if ok else math.nan,
-                "lateral_peak_m": float((sign * lat[after][:, ok]).max(axis=0).mean()) if ok else math.nan,
-                "penalties": {part: {name: float(pen[after][:, p, j][:, ok].mean()) if ok else math.nan
-                                     for j, (name, _) in enumerate(PENALTIES)} for p, part in enumerate(("legs", "arm"))},
+                "lateral_before_m": sign * mean(lat, before),
+                "lateral_after_m": sign * mean(lat, after),
+                "lateral_peak_m": float(np.mean([(sign * lat[after[i], i]).max() for i in ok])) if ok else math.nan,
+                "penalties": {part: {name: mean(pen[:, p, j], after) for j, (name, _) in enumerate(PENALTIES)}
+                              for p, part in enumerate(("legs", "arm"))},
             })
         return rows
     finally:
@@ -120,6 +125,8 @@ def main(argv=None) -> None:
     ap.add_argument("--zoo", default="runs/zoo")
     ap.add_argument("--speeds", default="3.0,4.5")
     ap.add_argument("--repeats", type=int, default=8)
+    ap.add_argument("--command-spread-s", type=float, default=0.0,
+                    help="draw each repeat's command time over this many seconds (eval.turn.command_spread_s; 0.4 is two strides)")
     ap.add_argument("--arm-noise", type=float, default=0.0,
                     help="also run with this std of noise on the arm's actions (the preset's 0.8: training's)")
     args = ap.parse_args(argv)
@@ -131,7 +138,8 @@ def main(argv=None) -> None:
                 ("arm frozen at the command", {"freeze_arm": True})]
     if args.arm_noise > 0:
         variants.append((f"arm noise std {args.arm_noise:g}", {"arm_noise": args.arm_noise}))
-    rows = {label: run(f"{args.zoo}/turn-widowx", speeds, args.repeats, **{"hold_arm": False, **kw}) for label, kw in variants}
+    rows = {label: run(f"{args.zoo}/turn-widowx", speeds, args.repeats, **{"hold_arm": False, **kw},
+                       command_spread_s=args.command_spread_s) for label, kw in variants}
     for label, _ in variants:
         for r in rows[label]:
             print(f"| {label} | {r['speed']:g} | {r['falls']}/{r['episodes']} | {r['pushout_m']:.2f} | "
