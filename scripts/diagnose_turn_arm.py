@@ -33,7 +33,7 @@ import torch
 
 from tailwarp.env import make_env
 from tailwarp.eval.policy import arm_action_columns, arm_frozen_from, arm_held, folder_policy
-from tailwarp.eval.protocols import TurnSettings, command_steps, folder_eval_config, run_turn
+from tailwarp.eval.protocols import TurnSettings, folder_eval_config, run_turn, turn_freeze_steps
 from tailwarp.terms.rewards import action_smoothness, joint_vel_sq, torque_sq
 
 PENALTIES = (("joint_velocity", joint_vel_sq), ("torque", torque_sq), ("smoothness", action_smoothness))
@@ -75,10 +75,8 @@ def run(folder: str, speeds: list[float], repeats: int, hold_arm: bool, arm_nois
             act = arm_held(act, arm_action_columns(env))
         if arm_noise > 0:
             act = arm_noisy(act, arm_action_columns(env), arm_noise)
-        if freeze_arm:  # worlds in run_turn's order (speed, repeat); the policy sees the command from its
-            # step on (its arm answers at once), so keep the actions chosen one step before it
-            at = command_steps(env, s, [k for _ in speeds for k in range(repeats)]) - 1
-            act = arm_frozen_from(act, arm_action_columns(env), at)
+        if freeze_arm:  # from the step before the command (the policy's arm answers it at once), as eval.freeze_arm
+            act = arm_frozen_from(act, arm_action_columns(env), turn_freeze_steps(env, s))
         lateral, penalties = [], []
         general = cfg.task.rewards.general
         k = [float(general[name].k) for name, _ in PENALTIES]

@@ -377,6 +377,43 @@ def test_mode_eval_hold_arm_is_recorded_and_holds_the_arm(tmp_path, compose_cfg)
     assert runs[True] != runs[False]  # the arm's actions changed the drop
 
 
+def test_freeze_arm_setting_and_its_steps_per_task():
+    from types import SimpleNamespace
+
+    from tailwarp.eval.protocols import EvalSettings, command_steps, freeze_steps, impulse_steps
+
+    assert EvalSettings.from_mapping({"freeze_arm": "true"}).freeze_arm is True and EvalSettings().freeze_arm is False
+    with pytest.raises(ValueError, match="eval.freeze_arm='yes'"):
+        EvalSettings.from_mapping({"freeze_arm": "yes"})
+    with pytest.raises(ValueError, match="choose one"):
+        EvalSettings.from_mapping({"freeze_arm": True, "hold_arm": True})
+    env = SimpleNamespace(dt=0.02)
+    s = EvalSettings.from_mapping({"turn": {"speeds_mps": [3.0, 4.5], "repeats": 3, "command_spread_s": 0.4}})
+    turn = freeze_steps(env, "turn", s)
+    # the step before each world's command; worlds (speed, repeat), a repeat's time the same at every speed
+    assert np.array_equal(turn, command_steps(env, s.turn, [0, 1, 2, 0, 1, 2]) - 1)
+    assert np.array_equal(turn[:3], turn[3:]) and len(set(turn[:3].tolist())) == 3
+    bal = freeze_steps(env, "balance", s)  # the push's own step: its action is chosen before the push
+    assert np.array_equal(bal, impulse_steps(env, s.balance, len(s.balance.impulses())))
+    aerial = freeze_steps(env, "aerial", s)
+    assert len(aerial) == len(s.aerial.heights_m) * len(s.aerial.angles_deg) and not aerial.any()
+
+
+def test_mode_eval_freeze_arm_is_recorded_and_changes_the_drop(tmp_path, compose_cfg):
+    from tailwarp.eval import run_eval
+
+    cfg = compose_cfg("task=aerial", "robot=widowx", "device=cpu", "mode=eval")
+    cfg.checkpoint = str(fresh_checkpoint(cfg, tmp_path / "run" / "model_0.pt"))
+    runs = {}
+    for freeze in (False, True):
+        cfg.out = str(tmp_path / f"freeze_{freeze}")
+        out = run_eval(cfg, {"freeze_arm": freeze, "aerial": {"heights_m": [1.5], "angles_deg": [90.0]}})
+        md = (out / "results.md").read_text()
+        assert ("The arm frozen at the task's event" in md) is freeze and ('"freeze_arm": true' in md) is freeze
+        runs[freeze] = (out / "aerial_tilt.csv").read_text()
+    assert runs[True] != runs[False]  # the arm's actions changed the drop
+
+
 def test_labels_tell_checkpoints_of_one_robot_apart():
     from pathlib import Path
 

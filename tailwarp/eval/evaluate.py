@@ -19,9 +19,9 @@ import torch
 from omegaconf import OmegaConf, open_dict
 
 from .figures import write_figure
-from .policy import (arm_action_columns, arm_held, build_actor, cfg_get, checkpoint_infos, checkpoint_robot,
-                     load_checkpoint, policy_fn, resolve_checkpoints, to_plain)
-from .protocols import PROTOCOLS, EvalSettings, eval_task_config
+from .policy import (arm_action_columns, arm_frozen_from, arm_held, build_actor, cfg_get, checkpoint_infos,
+                     checkpoint_robot, load_checkpoint, policy_fn, resolve_checkpoints, to_plain)
+from .protocols import PROTOCOLS, EvalSettings, eval_task_config, freeze_steps
 from .records import EvalRecord
 from .results import write_csvs, write_metrics_json, write_results_md
 
@@ -183,6 +183,8 @@ def evaluate_checkpoint(cfg, path: Path, settings: EvalSettings, device: str, la
         policy = policy_fn(actor, stochastic=settings.actions == "sample")
         if settings.hold_arm:
             policy = arm_held(policy, arm_action_columns(env))
+        if settings.freeze_arm:
+            policy = arm_frozen_from(policy, arm_action_columns(env), freeze_steps(env, task, settings))
         items, info = fn(env, policy, getattr(settings, attr))
     finally:
         env.close()
@@ -195,8 +197,9 @@ def evaluate_checkpoint(cfg, path: Path, settings: EvalSettings, device: str, la
     rec.protocol = {"task": task, **settings.for_task(task), "actions": settings.actions,
                     "control_dt_s": float(cfg_get(ecfg, "sim.control_dt", 0.0)),
                     "seed": seed, "device": device, "terminations_disabled": disabled}
-    if settings.hold_arm:  # recorded only when on, so the default records stay as they were
-        rec.protocol["hold_arm"] = True
+    for what_if in ("hold_arm", "freeze_arm"):  # recorded only when on, so the default records stay as they were
+        if getattr(settings, what_if):
+            rec.protocol[what_if] = True
     if task == "balance":  # the push's pulse length, recorded (like hold_arm) only when not the task's own
         pulse = applied_pulse_s(cfg_get(ecfg, "task.events.impulse.duration_s"), rec.protocol["control_dt_s"])
         own = applied_pulse_s(OmegaConf.load(_conf_dir() / "task" / "balance.yaml").events.impulse.duration_s,

@@ -97,6 +97,12 @@ class EvalSettings:
     # `eval.hold_arm`: true holds the arm at its nominal pose (its actions set to 0; the legs the policy's):
     # a what-if that separates what the arm's motion does from what its mass does (docs/evaluation.md).
     hold_arm: bool = False
+    # `eval.freeze_arm`: true keeps the arm's actions, from the task's event on, at those chosen just before
+    # it (turn: from the step before each command, which the policy answers at once; balance: from each
+    # push's step, whose action is chosen before the push; aerial: from the first step): the arm stops
+    # answering, held by its servos at a pose of the policy's own motion, nearer the legs' training than
+    # hold_arm's nominal pose (session 24; docs/evaluation.md). Not with hold_arm.
+    freeze_arm: bool = False
 
     @classmethod
     def from_mapping(cls, m: dict | None) -> "EvalSettings":
@@ -109,10 +115,10 @@ class EvalSettings:
                 if str(value) not in cls.ACTIONS:
                     raise ValueError(f"eval.actions={value!r}: choose one of {list(cls.ACTIONS)}")
                 s.actions = str(value)
-            elif key == "hold_arm":
+            elif key in ("hold_arm", "freeze_arm"):
                 if not isinstance(value, bool) and str(value).lower() not in ("true", "false"):
-                    raise ValueError(f"eval.hold_arm={value!r}: true or false")
-                s.hold_arm = value if isinstance(value, bool) else str(value).lower() == "true"
+                    raise ValueError(f"eval.{key}={value!r}: true or false")
+                setattr(s, key, value if isinstance(value, bool) else str(value).lower() == "true")
             elif key in ("turn", "aerial", "balance"):
                 for sub, v in (value or {}).items():
                     s._set(key, sub, v)
@@ -121,6 +127,8 @@ class EvalSettings:
             else:
                 raise KeyError(f"eval.{key}: unknown evaluation setting (protocols: turn, aerial, balance; "
                                f"settings: {sorted(owner)})")
+        if s.hold_arm and s.freeze_arm:
+            raise ValueError("eval.hold_arm and eval.freeze_arm are both true: choose one")
         return s
 
     def _set(self, task: str, key: str, value) -> None:
@@ -354,6 +362,24 @@ def impulse_steps(env, s: BalanceSettings, n: int) -> np.ndarray:
     extra = (np.random.default_rng(s.impulse_spread_seed).uniform(0.0, s.impulse_spread_s, n)
              if s.impulse_spread_s > 0 else np.zeros(n))
     return np.array([_steps(env, s.impulse_time_s + e) for e in extra], dtype=np.int64)
+
+
+def turn_freeze_steps(env, s: TurnSettings) -> np.ndarray:
+    """`[n]` the step before each world's turn command, in run_turn's world order: the policy sees the
+    command from its own step on and its arm answers at once, so eval.freeze_arm keeps this step's."""
+    return np.maximum(command_steps(env, s, [k for _ in s.speeds_mps for k in range(s.repeats)]) - 1, 0)
+
+
+def freeze_steps(env, task: str, s: EvalSettings) -> np.ndarray:
+    """`[n]` the control step from which ``eval.freeze_arm`` keeps each world's arm actions, in the task's
+    protocol's world order (EvalSettings.freeze_arm)."""
+    if task == "turn":
+        return turn_freeze_steps(env, s.turn)
+    if task == "balance":
+        return impulse_steps(env, s.balance, s.balance.impulses().shape[0])
+    if task == "aerial":
+        return np.zeros(len(s.aerial.heights_m) * len(s.aerial.angles_deg), dtype=np.int64)
+    raise ValueError(f"no protocol for task {task!r}")
 
 
 PROTOCOLS = {"turn": ("turn", run_turn), "aerial": ("aerial", run_aerial), "balance": ("balance", run_balance)}

@@ -186,6 +186,11 @@ def results_markdown(records: list[EvalRecord]) -> str:
     if records[0].protocol.get("hold_arm"):
         lines += ["**The arm held at its nominal pose** (`eval.hold_arm`: its actions set to 0, the legs the policy's): "
                   "a what-if separating the arm's motion from its mass; the paper's numbers are for the arm in use.", ""]
+    if records[0].protocol.get("freeze_arm"):
+        lines += ["**The arm frozen at the task's event** (`eval.freeze_arm`: from the turn command, the push or the drop "
+                  "on, its actions stay at those chosen just before it; the legs the policy's): a what-if "
+                  "taking away the arm's answer, at a pose of the policy's own motion; the paper's numbers are for "
+                  "the arm in use.", ""]
     md = [metrics_dict(r) for r in records]
     if task == "turn":
         speeds = sorted({k for m in md for k in m["speeds"]}, key=float)
