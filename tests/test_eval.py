@@ -361,19 +361,22 @@ def test_hold_arm_zeroes_the_arm_actions_only():
         EvalSettings.from_mapping({"hold_arm": "maybe"})
 
 
-def test_mode_eval_hold_arm_is_recorded_and_holds_the_arm(tmp_path, compose_cfg):
-    """eval.hold_arm on a robot with an arm: results.md says so, and the drop differs from the arm in use."""
+@pytest.mark.parametrize("what_if, banner", [("hold_arm", "The arm held at its nominal pose"),
+                                              ("freeze_arm", "The arm frozen at the task's event")])
+def test_mode_eval_arm_what_ifs_are_recorded_and_change_the_drop(tmp_path, compose_cfg, what_if, banner):
+    """eval.hold_arm / eval.freeze_arm on a robot with an arm: results.md says so, and the drop differs from
+    the arm in use."""
     from tailwarp.eval import run_eval
 
     cfg = compose_cfg("task=aerial", "robot=widowx", "device=cpu", "mode=eval")
     cfg.checkpoint = str(fresh_checkpoint(cfg, tmp_path / "run" / "model_0.pt"))
     runs = {}
-    for hold in (False, True):
-        cfg.out = str(tmp_path / f"hold_{hold}")
-        out = run_eval(cfg, {"hold_arm": hold, "aerial": {"heights_m": [1.5], "angles_deg": [90.0]}})
+    for on in (False, True):
+        cfg.out = str(tmp_path / f"{what_if}_{on}")
+        out = run_eval(cfg, {what_if: on, "aerial": {"heights_m": [1.5], "angles_deg": [90.0]}})
         md = (out / "results.md").read_text()
-        assert ("The arm held at its nominal pose" in md) is hold and ('"hold_arm": true' in md) is hold
-        runs[hold] = (out / "aerial_tilt.csv").read_text()
+        assert (banner in md) is on and (f'"{what_if}": true' in md) is on
+        runs[on] = (out / "aerial_tilt.csv").read_text()
     assert runs[True] != runs[False]  # the arm's actions changed the drop
 
 
@@ -397,21 +400,6 @@ def test_freeze_arm_setting_and_its_steps_per_task():
     assert np.array_equal(bal, impulse_steps(env, s.balance, len(s.balance.impulses())))
     aerial = freeze_steps(env, "aerial", s)
     assert len(aerial) == len(s.aerial.heights_m) * len(s.aerial.angles_deg) and not aerial.any()
-
-
-def test_mode_eval_freeze_arm_is_recorded_and_changes_the_drop(tmp_path, compose_cfg):
-    from tailwarp.eval import run_eval
-
-    cfg = compose_cfg("task=aerial", "robot=widowx", "device=cpu", "mode=eval")
-    cfg.checkpoint = str(fresh_checkpoint(cfg, tmp_path / "run" / "model_0.pt"))
-    runs = {}
-    for freeze in (False, True):
-        cfg.out = str(tmp_path / f"freeze_{freeze}")
-        out = run_eval(cfg, {"freeze_arm": freeze, "aerial": {"heights_m": [1.5], "angles_deg": [90.0]}})
-        md = (out / "results.md").read_text()
-        assert ("The arm frozen at the task's event" in md) is freeze and ('"freeze_arm": true' in md) is freeze
-        runs[freeze] = (out / "aerial_tilt.csv").read_text()
-    assert runs[True] != runs[False]  # the arm's actions changed the drop
 
 
 def test_labels_tell_checkpoints_of_one_robot_apart():
