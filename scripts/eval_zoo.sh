@@ -49,6 +49,12 @@ commands=(
   "$E task=balance checkpoint=$Z/balance-widowx-standing +eval.hold_arm=true out=$C/balance_held_arm"
   "$E task=balance checkpoint=$Z/balance-widowx +eval.hold_arm=true out=$C/balance_walking_held_arm"
   "$E task=turn stage=2 checkpoint=$Z/turn-widowx +eval.turn.repeats=8 +eval.turn.speeds_mps=[2.5,3.0,3.5,4.5] +eval.hold_arm=true out=$C/turn_held_arm"
+  # the arm frozen at the task's event instead (eval.freeze_arm: from the turn command, the push or the drop on, its
+  # actions stay at those chosen just before it): its answer taken away, at a pose of the policy's own motion (session 24)
+  "$E task=aerial checkpoint=[$Z/aerial-widowx,$Z/aerial-viperx] +eval.freeze_arm=true out=$C/aerial_frozen_arm"
+  "$E task=balance checkpoint=$Z/balance-widowx-standing +eval.freeze_arm=true out=$C/balance_frozen_arm"
+  "$E task=balance checkpoint=$Z/balance-widowx +eval.freeze_arm=true out=$C/balance_walking_frozen_arm"
+  "$E task=turn stage=2 checkpoint=$Z/turn-widowx +eval.turn.repeats=64 +eval.turn.speeds_mps=[3.0,4.5] +eval.turn.command_spread_s=0.4 +eval.freeze_arm=true out=$C/turn_64_spread_frozen_arm"
 )
 for policy in "$Z"/*-*/; do
   name=$(basename "$policy")
