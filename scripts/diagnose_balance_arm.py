@@ -263,15 +263,23 @@ def paired(a: dict, b: dict) -> tuple[int, int, float]:
 
 
 def plot(results: list[dict], labels: list[str], path: Path) -> None:
-    """Left: each policy's median peak roll momentum change, trunk and legs against the arm's joint motion,
-    over the pushes survived and lost. Right: the arm's signed share at the peak, per push, for the
-    policies with an arm (survived blue, lost red)."""
+    """Left: the pushes each policy survived. Middle: each policy's median peak roll momentum change,
+    trunk and legs against the arm's joint motion, over the pushes survived and lost. Right: the arm's
+    signed share at the peak, per push, for the policies with an arm (survived blue, lost red)."""
     from tailwarp.eval.figures import save_figure  # sets the Agg backend  # noqa: I001
 
     import matplotlib.pyplot as plt
 
-    fig, (ax, bx) = plt.subplots(1, 2, figsize=(13, 4.5))
+    fig, (sx, ax, bx) = plt.subplots(1, 3, figsize=(18, 4.8), gridspec_kw={"width_ratios": [0.8, 1, 1]})
     x = np.arange(len(results))
+    survived = [int(np.sum(r["survived"])) for r in results]
+    sx.bar(x, survived, 0.6, color="C2", edgecolor="k", linewidth=0.5)
+    for i, (k, r) in enumerate(zip(survived, results)):
+        sx.text(i, k, f"{k}/{r['pushes']}", ha="center", va="bottom", fontsize=8)
+    sx.set_ylim(0, max(r["pushes"] for r in results) * 1.12)
+    sx.set_xticks(x, labels, rotation=20, ha="right")
+    sx.set_ylabel("pushes survived")
+    sx.grid(alpha=0.3, axis="y")
     for j, (part, key) in enumerate((("trunk and legs", "body_L"), ("arm's joint motion", "arm_L"))):
         for k, (which, hatch) in enumerate((("survived", ""), ("lost", "//"))):
             vals = []
@@ -282,7 +290,8 @@ def plot(results: list[dict], labels: list[str], path: Path) -> None:
                    edgecolor="k", linewidth=0.5, label=f"{part}, {which}")
     ax.set_xticks(x, labels, rotation=20, ha="right")
     ax.set_ylabel("median peak roll momentum change (N·m·s)")
-    ax.legend(fontsize=8)
+    ax.set_ylim(0, ax.get_ylim()[1] * 1.3)  # room for the legend above the bars
+    ax.legend(fontsize=8, ncol=2, loc="upper center")
     ax.grid(alpha=0.3, axis="y")
     arm = [(lab, r) for lab, r in zip(labels, results) if np.isfinite(np.array(r["arm_share"], dtype=float)).any()]
     for i, (lab, r) in enumerate(arm):
