@@ -48,7 +48,10 @@ from the same push in ``mode=eval``'s full grid.
 
 ``--pair A B`` compares the survival of two labelled policies over the same pushes (the same seed, so the
 same start noise): the pushes only A survived, those only B did, and McNemar's exact two-sided p (a
-binomial test on those two counts).
+binomial test on those two counts). That p is for one draw of start noise: a push's outcome can change
+with the draw (session 24: the WidowX against its locked arm over the 80 sideways pushes was 42 / 43
+with the noise of these 81 worlds, 47 / 38 with that of ``mode=eval``'s 337), so ``--seeds 0 1 2``
+repeats every push under each env seed and pools them (80 × 3 pairs, each matched within its seed).
 
 A locked arm (``robot.arm_locked``) is held at its pose by its servos, not welded: under the push's load
 it gives a little, so its arm_L is small, not zero.
@@ -78,7 +81,7 @@ from diagnose_turn_grip import GripProbe, _body_L, heading_axes, roll_pitch_deg 
 
 from tailwarp.config import robot_label  # noqa: E402
 from tailwarp.env import make_env  # noqa: E402
-from tailwarp.eval.metrics import push_elevation_deg  # noqa: E402
+from tailwarp.eval.metrics import paired_survival, push_elevation_deg  # noqa: E402
 from tailwarp.eval.policy import arm_action_columns, arm_frozen_from, arm_held, build_actor, policy_fn  # noqa: E402
 from tailwarp.eval.protocols import BalanceSettings, folder_eval_config, impulse_steps, run_balance  # noqa: E402
 from tailwarp.runs import load_policy_checkpoint  # noqa: E402
@@ -204,6 +207,20 @@ def measure(path: Path, points: np.ndarray, after_s: float, hold_arm: bool = Fal
         env.close()
 
 
+def pooled(results: list[dict]) -> dict:
+    """One policy's ``measure`` results under several env seeds as one: the pushes of every seed in turn
+    (so two policies pooled over the same seeds pair up push by push), ``seed`` the list, ``no_push`` the
+    mean of arm_L and body_L over the seeds and whether it walked on in all of them."""
+    if len(results) == 1:
+        return results[0]
+    first = results[0]
+    quiet = [r["no_push"] for r in results]
+    return {**first, "seed": [r["seed"] for r in results], "pushes": sum(r["pushes"] for r in results),
+            "no_push": {"arm_L": float(np.mean([q["arm_L"] for q in quiet])), "body_L": float(np.mean([q["body_L"] for q in quiet])),
+                        "survived": all(q.get("survived", True) for q in quiet)},
+            **{k: [v for r in results for v in r[k]] for k in KEYS + ("survived",)}}
+
+
 def _to_json(result: dict) -> dict:
     """``result`` with NaN as null (standard JSON) and the measures rounded to 0.1 mN·m·s / 0.1 mdeg."""
     out = {k: [None if v != v else round(v, 4) for v in result[k]] if k in KEYS else result[k] for k in result}
@@ -252,14 +269,10 @@ def table(results: list[dict], labels: list[str]) -> str:
 
 def paired(a: dict, b: dict) -> tuple[int, int, float]:
     """(pushes only ``a`` survived, pushes only ``b`` did, McNemar's exact two-sided p) of two results
-    over the same pushes."""
+    over the same pushes (tailwarp.eval.metrics.paired_survival)."""
     if a["pushes"] != b["pushes"]:
         raise ValueError(f"--pair: {a['pushes']} against {b['pushes']} pushes; compare results over the same grid")
-    only_a = sum(1 for x, y in zip(a["survived"], b["survived"]) if x and not y)
-    only_b = sum(1 for x, y in zip(a["survived"], b["survived"]) if y and not x)
-    n, k = only_a + only_b, min(only_a, only_b)
-    p = min(1.0, 2.0 * sum(math.comb(n, i) for i in range(k + 1)) / 2**n) if n else 1.0
-    return only_a, only_b, p
+    return paired_survival(a["survived"], b["survived"])
 
 
 def plot(results: list[dict], labels: list[str], path: Path) -> None:
@@ -325,6 +338,8 @@ def main(argv=None) -> None:
                       help="from each push on, keep the arm's actions at those chosen just before it")
     ap.add_argument("--with-x-axis", action="store_true", help="add the grid's fore-aft pushes (no roll of their own)")
     ap.add_argument("--pulse-s", type=float, help="the push's pulse length in s (default: the policy's task, 0.1)")
+    ap.add_argument("--seeds", type=int, nargs="+", default=[0],
+                    help="env seeds (start-state noise) to repeat every push under, pooled (default 0, mode=eval's)")
     ap.add_argument("--out", type=Path, help="write the per-push measures here (JSON)")
     ap.add_argument("--plot", type=Path, help="draw the momenta and the arm's share here (PNG)")
     ap.add_argument("--pair", nargs=2, action="append", metavar=("A", "B"), default=[],
@@ -345,8 +360,9 @@ def main(argv=None) -> None:
             if missing:
                 ap.error(f"--pair: no result labelled {', '.join(missing)} (labels: {', '.join(labels)})")
             only_a, only_b, pv = paired(by_label[a], by_label[b])
+            shown = f"{pv:.3f}" if pv >= 0.001 else f"{pv:.1e}"
             print(f"{a} {sum(by_label[a]['survived'])} against {b} {sum(by_label[b]['survived'])} of "
-                  f"{by_label[a]['pushes']}: only {a} {only_a}, only {b} {only_b}, McNemar exact p = {pv:.3f}")
+                  f"{by_label[a]['pushes']}: only {a} {only_a}, only {b} {only_b}, McNemar exact p = {shown}")
         if args.plot:
             plot(results, labels, args.plot)
         return
@@ -367,11 +383,13 @@ def main(argv=None) -> None:
         ", the arm frozen from the push on" if args.freeze_arm else "") + (
         f", pulses of {args.pulse_s:g} s" if args.pulse_s is not None else "")
     print(f"[balance-arm] {len(points)} {'' if args.with_x_axis else 'sideways '}pushes within {args.level_deg:g}° of the horizontal, "
-          f"{args.band[0]:g}-{args.band[1]:g} N·s; following {args.after_s:g} s after each{held}", flush=True)
+          f"{args.band[0]:g}-{args.band[1]:g} N·s; following {args.after_s:g} s after each{held}; env seeds "
+          f"{', '.join(map(str, args.seeds))}", flush=True)
     results = []
     for label, path in zip(labels, args.checkpoints):
         print(f"[balance-arm] {label}: {path}", flush=True)
-        results.append(measure(path, points, args.after_s, args.hold_arm, args.pulse_s, freeze_arm=args.freeze_arm))
+        results.append(pooled([measure(path, points, args.after_s, args.hold_arm, args.pulse_s, seed=seed,
+                                       freeze_arm=args.freeze_arm) for seed in args.seeds]))
     print(table(results, labels))
     if args.plot:
         plot(results, labels, args.plot)

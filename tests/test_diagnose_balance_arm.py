@@ -171,3 +171,19 @@ def test_the_table_flags_a_no_push_world_that_fell():
     assert "(fell)" not in ba.table([{**r, "no_push": {**r["no_push"], "survived": True}}], ["a"])
     assert ba.table([{**r, "no_push": {**r["no_push"], "survived": False}}], ["a"]).endswith("0.00 / 0.10 (fell) |")
     assert "| -0.20 / -0.20 / nan |" in ba.table([r], ["a"])  # arm_com_cm: all / survived / lost
+
+
+def test_pooled_seeds_line_the_pushes_up_seed_after_seed():
+    def one(seed, survived, quiet_walks=True):
+        n = len(survived)
+        return {"checkpoint": "x", "robot": "widowx", "seed": seed, "pushes": n, "survived": survived,
+                **{k: [float(seed)] * n for k in ba.KEYS},
+                "no_push": {"arm_L": 0.1 * (seed + 1), "body_L": 0.2, "survived": quiet_walks}}
+
+    r = ba.pooled([one(0, [True, False]), one(1, [False, False], quiet_walks=False)])
+    assert r["pushes"] == 4 and r["seed"] == [0, 1] and r["survived"] == [True, False, False, False]
+    assert r["arm_L"] == [0.0, 0.0, 1.0, 1.0]
+    assert r["no_push"]["arm_L"] == pytest.approx(0.15) and r["no_push"]["survived"] is False
+    single = one(0, [True])
+    assert ba.pooled([single]) is single
+    assert ba.paired(r, ba.pooled([one(0, [True, True]), one(1, [True, False])]))[:2] == (0, 2)

@@ -351,3 +351,16 @@ def survival_rate_in_training_region(impulses_Ns, survived_flags,
     if m.shape[0] != s.shape[0]:
         raise ValueError(f"{m.shape[0]} impulses but {s.shape[0]} survival flags")
     return float(s[m].mean()) if m.any() else float("nan")
+
+
+def paired_survival(a_flags: Sequence[bool], b_flags: Sequence[bool]) -> tuple[int, int, float]:
+    """Two policies' survival over the same scenarios: (scenarios only ``a`` survived, those only ``b``
+    did, McNemar's exact two-sided p, a binomial test on those two counts; 1.0 when none differ)."""
+    a, b = np.asarray(a_flags, dtype=bool).reshape(-1), np.asarray(b_flags, dtype=bool).reshape(-1)
+    if a.shape != b.shape:
+        raise ValueError(f"{a.size} against {b.size} scenarios; compare results over the same grid")
+    only_a, only_b = int((a & ~b).sum()), int((b & ~a).sum())
+    n, k = only_a + only_b, min(only_a, only_b)
+    p = min(1.0, 2.0 * sum(math.comb(n, i) for i in range(k + 1)) / 2**n) if n else 1.0
+    return only_a, only_b, p
+
