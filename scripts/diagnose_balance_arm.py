@@ -35,16 +35,18 @@ heading), N·m·s:
   the push, in the trunk's frame (cm, the mean over the window of its change from just before the push):
   negative where the arm swings its weight against the push, back over the feet the push rolls the robot
   away from (a restoring moment of gravity, not momentum), positive where it swings with the push. The
-  trunk's own roll and the legs do not count; a held or locked arm has ~0.
+  trunk's own roll and the legs do not count; a held, frozen or locked arm's is small, not 0 (its servos
+  give under the load: walking, −0.12 to −0.17 cm against −0.28 to −0.43 moving, session 24).
 
 ``--pulse-s`` delivers the same impulses over a longer pulse (``task.events.impulse.duration_s``; the
 policies trained on 0.1 s; the push's own moment is taken with the lever at the pulse's start).
 ``--hold-arm`` holds the arm at its nominal pose (``eval.hold_arm``: its actions set to 0, the legs the
 policy's). ``--freeze-arm`` keeps the arm's actions, from each world's push on, at those the policy chose
-just before it: the arm stops answering the push and its servos hold it where it was, a pose of the
-policy's own gait, nearer its training than the nominal pose (the legs still the policy's; the arm's
-observed joint velocities then differ from training, so this too is a what-if). The robot's start-state noise is drawn for these worlds only, so a push's outcome can differ
-from the same push in ``mode=eval``'s full grid.
+just before it (``eval.freeze_arm``): the arm stops answering the push and its servos hold it where it
+was, a pose of the policy's own gait, nearer its training than the nominal pose (the legs still the
+policy's; the arm's observed joint velocities then differ from training, so this too is a what-if).
+The robot's start-state noise is drawn for these worlds only, so a push's outcome can differ from the
+same push in ``mode=eval``'s full grid.
 
 ``--pair A B`` compares the survival of two labelled policies over the same pushes (the same seed, so the
 same start noise): the pushes only A survived, those only B did, and McNemar's exact two-sided p (a
@@ -153,8 +155,9 @@ def measure(path: Path, points: np.ndarray, after_s: float, hold_arm: bool = Fal
             seed: int = 0, freeze_arm: bool = False) -> dict:
     """Per-push KEYS of the checkpoint or folder ``path`` over the grid ``points``, which were survived, and
     ``no_push``: arm_L, body_L and survived of one more world that walks without a push (its arm held or
-    frozen alike, from the same step: a control for the what-ifs; ``hold_arm``: the arm's
-    actions set to 0; ``freeze_arm``: held from the push on, tailwarp.eval.policy.arm_frozen_from; ``pulse_s``: the push's pulse length, default the task's; ``seed``: the env's)."""
+    frozen alike, from the same step: a control for the what-ifs). ``hold_arm``: the arm's actions set
+    to 0; ``freeze_arm``: kept from the push on (tailwarp.eval.policy.arm_frozen_from); ``pulse_s``: the
+    push's pulse length, default the task's; ``seed``: the env's."""
     cfg = folder_eval_config(path if path.is_dir() else path.parent)
     if pulse_s is not None:
         cfg.task.events.impulse.duration_s = float(pulse_s)
