@@ -64,7 +64,7 @@ def arm_noisy(policy, arm_columns: torch.Tensor, std: float, seed: int = 0):
     return act
 
 
-def run(folder: str, speeds: list[float], repeats: int, hold_arm: bool, arm_noise: float = 0.0,
+def run(folder: str, speeds: list[float], repeats: int, hold_arm: bool = False, arm_noise: float = 0.0,
         freeze_arm: bool = False, command_spread_s: float = 0.0) -> list[dict]:
     cfg = folder_eval_config(folder)
     s = TurnSettings(speeds_mps=tuple(speeds), repeats=repeats, command_spread_s=command_spread_s)
@@ -136,8 +136,8 @@ def main(argv=None) -> None:
                 ("arm frozen at the command", {"freeze_arm": True})]
     if args.arm_noise > 0:
         variants.append((f"arm noise std {args.arm_noise:g}", {"arm_noise": args.arm_noise}))
-    rows = {label: run(f"{args.zoo}/turn-widowx", speeds, args.repeats, **{"hold_arm": False, **kw},
-                       command_spread_s=args.command_spread_s) for label, kw in variants}
+    rows = {label: run(f"{args.zoo}/turn-widowx", speeds, args.repeats, command_spread_s=args.command_spread_s, **kw)
+            for label, kw in variants}
     for label, _ in variants:
         for r in rows[label]:
             print(f"| {label} | {r['speed']:g} | {r['falls']}/{r['episodes']} | {r['pushout_m']:.2f} | "

@@ -363,4 +363,3 @@ def paired_survival(a_flags: Sequence[bool], b_flags: Sequence[bool]) -> tuple[i
     n, k = only_a + only_b, min(only_a, only_b)
     p = min(1.0, 2.0 * sum(math.comb(n, i) for i in range(k + 1)) / 2**n) if n else 1.0
     return only_a, only_b, p
-
