@@ -360,6 +360,13 @@ def paired_survival(a_flags: Sequence[bool], b_flags: Sequence[bool]) -> tuple[i
     if a.shape != b.shape:
         raise ValueError(f"{a.size} against {b.size} scenarios; compare results over the same grid")
     only_a, only_b = int((a & ~b).sum()), int((b & ~a).sum())
-    n, k = only_a + only_b, min(only_a, only_b)
-    p = min(1.0, 2.0 * sum(math.comb(n, i) for i in range(k + 1)) / 2**n) if n else 1.0
-    return only_a, only_b, p
+    return only_a, only_b, sign_test_p(only_a, only_a + only_b)
+
+
+def sign_test_p(k: int, n: int) -> float:
+    """Exact two-sided sign test: the probability, under p = 1/2, of a split of ``n`` pairs at least as
+    uneven as ``k`` against ``n - k`` (1.0 for ``n = 0``)."""
+    if not 0 <= k <= n:
+        raise ValueError(f"need 0 <= k <= n, got k={k}, n={n}")
+    low = min(k, n - k)
+    return min(1.0, 2.0 * sum(math.comb(n, i) for i in range(low + 1)) / 2**n) if n else 1.0

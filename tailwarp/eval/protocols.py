@@ -286,10 +286,12 @@ def _steps(env, seconds: float) -> int:
 
 
 # ------------------------------------------------------------------------------------------- protocols
-def run_turn(env, policy, s: TurnSettings) -> tuple[list[TurnTrace], dict]:
+def run_turn(env, policy, s: TurnSettings, worlds=None) -> tuple[list[TurnTrace], dict]:
+    """The turn protocol: world ``i`` runs at ``worlds[i] = (speed, repeat)`` (default: every speed of
+    ``s`` times ``range(s.repeats)``); repeat k's command comes at :func:`command_steps`'s time k."""
     if s.repeats < 1:
         raise ValueError(f"eval.turn.repeats must be >= 1, got {s.repeats}")
-    runs = [(v, k) for v in s.speeds_mps for k in range(s.repeats)]  # world i = (speed, repeat)
+    runs = [(v, k) for v in s.speeds_mps for k in range(s.repeats)] if worlds is None else [(float(v), int(k)) for v, k in worlds]
     speeds = [v for v, _ in runs]
     n = len(runs)
     _check_worlds(env, n, "turn")
