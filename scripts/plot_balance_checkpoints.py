@@ -1,6 +1,7 @@
 """Balance survival and walking speed against training iteration, one line per run, from `mode=eval` outputs.
 
     python scripts/plot_balance_checkpoints.py EVAL_DIR [EVAL_DIR ...] --out FIG.png [--csv points.csv] [--ref LABEL=RATE ...]
+        [--from-csv earlier.csv ...]
 
 Every `<label>/metrics.json` of the EVAL_DIRs (`mode=eval task=balance` with several checkpoints of
 several runs) is one point: its checkpoint's run (the folder holding `model_<k>.pt`, or holding its
@@ -10,6 +11,8 @@ unpacked elsewhere) share a line, two runs of one robot and seed do not. Two pan
 median speed walked before the push (a policy that stops walking has not done the task). `--ref`
 draws a horizontal reference line on the survival panel, e.g. `--ref "paper, WidowX=0.815"`.
 `--csv` writes the points (run, iteration, survival, survival in 50–100 N·s, walked, checkpoint).
+`--from-csv` adds the points of earlier `--csv` files (a run's evaluations of earlier sessions, whose
+eval folders are gone); a point of the EVAL_DIRs replaces one of the same run and iteration.
 """
 
 from __future__ import annotations
@@ -42,6 +45,25 @@ def collect(eval_dirs: list[Path]) -> list[dict]:
     if not files:
         raise FileNotFoundError(f"no <label>/metrics.json under {', '.join(map(str, eval_dirs))}")
     return sorted((checkpoint_point(f) for f in files), key=lambda p: (p["run"], p["iteration"]))
+
+
+def read_points_csv(path: Path) -> list[dict]:
+    """The points of an earlier ``--csv`` file."""
+    with Path(path).open(newline="") as f:
+        rows = list(csv.DictReader(f))
+    missing = {"run", "iteration", "survival", "survival_50_100", "walked_mps", "checkpoint"} - set(rows[0] if rows else {})
+    if not rows or missing:
+        raise ValueError(f"{path}: not a points file of --csv (no rows, or missing {sorted(missing)})")
+    num = lambda v: float(v) if v not in ("", "None") else None  # noqa: E731
+    return [{"run": r["run"], "iteration": int(r["iteration"]), "survival": float(r["survival"]),
+             "survival_50_100": num(r["survival_50_100"]), "walked_mps": num(r["walked_mps"]),
+             "checkpoint": r["checkpoint"]} for r in rows]
+
+
+def merge(*point_lists: list[dict]) -> list[dict]:
+    """The points of all lists, one per (run, iteration), later lists winning; sorted."""
+    out = {(p["run"], p["iteration"]): p for points in point_lists for p in points}
+    return sorted(out.values(), key=lambda p: (p["run"], p["iteration"]))
 
 
 def parse_ref(text: str) -> tuple[str, float]:
@@ -79,12 +101,15 @@ def plot(points: list[dict], out: Path, refs: list[tuple[str, float]]) -> None:
 
 def main(argv: list[str] | None = None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("eval_dirs", nargs="+", type=Path)
+    ap.add_argument("eval_dirs", nargs="*", type=Path)
     ap.add_argument("--out", type=Path, required=True)
     ap.add_argument("--csv", type=Path, default=None)
     ap.add_argument("--ref", type=parse_ref, action="append", default=[])
+    ap.add_argument("--from-csv", type=Path, action="append", default=[], help="points of an earlier --csv file")
     args = ap.parse_args(argv)
-    points = collect(args.eval_dirs)
+    if not args.eval_dirs and not args.from_csv:
+        ap.error("give EVAL_DIRs or --from-csv files")
+    points = merge(*(read_points_csv(f) for f in args.from_csv), collect(args.eval_dirs) if args.eval_dirs else [])
     plot(points, args.out, args.ref)
     if args.csv:
         args.csv.parent.mkdir(parents=True, exist_ok=True)

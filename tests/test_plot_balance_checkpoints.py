@@ -53,3 +53,24 @@ def test_bad_input_is_named(tmp_path, capsys):
         with pytest.raises(SystemExit):
             pb.main([str(tmp_path / "z"), "--out", str(tmp_path / "f.png"), "--ref", bad])
         assert "RATE a fraction in [0, 1]" in capsys.readouterr().err
+
+
+def test_earlier_points_files_are_merged_and_new_evaluations_win(tmp_path):
+    run = "/r/runs_x/balance/widowx/stage1/20261215-001113-seed0"
+    _metrics(tmp_path / "old" / "a", f"{run}/model_100.pt", 0.20)
+    _metrics(tmp_path / "old" / "b", f"{run}/model_200.pt", 0.30, walked=None)
+    assert pb.main([str(tmp_path / "old"), "--out", str(tmp_path / "f.png"), "--csv", str(tmp_path / "old.csv")]) == 0
+    _metrics(tmp_path / "new" / "b", f"{run}/model_200.pt", 0.35)  # the same checkpoint evaluated again
+    _metrics(tmp_path / "new" / "c", f"{run}/policies/model_300.pt", 0.40)
+    assert pb.main([str(tmp_path / "new"), "--from-csv", str(tmp_path / "old.csv"), "--out", str(tmp_path / "g.png"),
+                    "--csv", str(tmp_path / "all.csv")]) == 0
+    rows = list(csv.DictReader((tmp_path / "all.csv").open()))
+    assert [(r["iteration"], r["survival"]) for r in rows] == [("100", "0.2"), ("200", "0.35"), ("300", "0.4")]
+    earlier = pb.read_points_csv(tmp_path / "old.csv")
+    assert earlier[1]["walked_mps"] is None and earlier[0]["walked_mps"] == 0.9  # a missing speed stays missing
+    assert pb.main(["--from-csv", str(tmp_path / "all.csv"), "--out", str(tmp_path / "h.png")]) == 0  # CSV alone
+    (tmp_path / "bad.csv").write_text("run,iteration\nx,1\n")
+    with pytest.raises(ValueError, match="not a points file"):
+        pb.read_points_csv(tmp_path / "bad.csv")
+    with pytest.raises(SystemExit):
+        pb.main(["--out", str(tmp_path / "i.png")])
