@@ -2,7 +2,7 @@
 
     python scripts/turn_arm_search.py [--folder runs/zoo/turn-widowx] [--speed 4.5] [--population 32]
         [--phases 8] [--generations 12] [--knots 6] [--window-s 1.2] [--base policy|frozen]
-        [--holdout 64] [--out F.json] [--plot F.png]
+        [--holdout 64] [--init-plan EARLIER.json] [--out F.json] [--plot F.png]
 
 The WidowX turn policies do not cut the push-out at 4.5 m/s (README, Results): is that the training,
 or can the arm not do it here? This keeps a trained policy's legs (closed loop, mean actions) and
@@ -125,6 +125,10 @@ def search(turns: Turns, args) -> dict:
     A, K, P, R = turns.arm.numel(), args.knots, args.population, args.phases
     gen = torch.Generator().manual_seed(args.seed)
     mean, std = torch.zeros(K, A), torch.full((K, A), args.init_std)
+    if args.init_plan:  # go on from an earlier search's plan (its --out file)
+        mean = torch.tensor(json.loads(Path(args.init_plan).read_text())["plan"], dtype=torch.float32)
+        if mean.shape != (K, A):
+            raise ValueError(f"{args.init_plan}: its plan is {tuple(mean.shape)} (knots × arm joints), this search's {(K, A)}")
     spread = TurnSettings(command_spread_s=0.4, spread_seed=args.search_seed)
     repeats = [r for _ in range(P) for r in range(R)]  # world c·R + r: candidate c at phase r
     history, n_elite = [], max(2, int(round(args.elite_frac * P)))
@@ -209,6 +213,7 @@ def main(argv=None) -> None:
     ap.add_argument("--window-s", type=float, default=1.2, help="the plan's length from the command (s)")
     ap.add_argument("--init-std", type=float, default=2.0, help="initial std of the offsets (policy units; ×0.3 rad)")
     ap.add_argument("--min-std", type=float, default=0.1)
+    ap.add_argument("--init-plan", help="start from the plan of an earlier --out file (same --knots), with --init-std around it")
     ap.add_argument("--fall-cost-m", type=float, default=4.0, help="a fall's cost (m; ~2× the worst push-out)")
     ap.add_argument("--after-s", type=float, default=2.0, help="seconds run after the command in the search")
     ap.add_argument("--holdout", type=int, default=64, help="turns in the final comparison (0: none)")

@@ -64,3 +64,17 @@ def test_a_short_search_writes_its_history_plan_and_holdout(tmp_path):
     assert h["zero_plan"]["episodes"] == h["best_plan"]["episodes"] == 2
     assert len(h["pushout_m"]["zero_plan"]) == 2 and all(p > 0 for p in h["pushout_m"]["zero_plan"])
     assert png.stat().st_size > 10_000
+
+
+@pytest.mark.skipif(not (ZOO / "turn-widowx" / "policy.pt").is_file(), reason="no shipped turn-widowx policy")
+def test_a_search_goes_on_from_an_earlier_plan_of_the_same_shape(tmp_path):
+    earlier = tmp_path / "earlier.json"
+    earlier.write_text(json.dumps({"plan": [[0.5] * 6, [-0.5] * 6]}))
+    out = tmp_path / "s.json"
+    common = ["--folder", str(ZOO / "turn-widowx"), "--population", "4", "--phases", "1", "--generations", "1",
+              "--window-s", "0.4", "--after-s", "0.4", "--holdout", "0", "--init-std", "0.0", "--min-std", "0.0"]
+    tas.main(common + ["--knots", "2", "--init-plan", str(earlier), "--out", str(out)])
+    # with no spread every candidate is the earlier plan, so the elite mean is that plan
+    assert torch.allclose(torch.tensor(json.loads(out.read_text())["plan"]), torch.tensor([[0.5] * 6, [-0.5] * 6]))
+    with pytest.raises(ValueError, match=r"its plan is \(2, 6\)"):
+        tas.main(common + ["--knots", "3", "--init-plan", str(earlier)])
