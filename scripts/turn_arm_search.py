@@ -45,7 +45,7 @@ from diagnose_turn_arm import arm_lateral_m  # noqa: E402
 from tailwarp.env import make_env  # noqa: E402
 from tailwarp.eval.metrics import sign_test_p  # noqa: E402
 from tailwarp.eval.policy import arm_action_columns, arm_frozen_from, folder_policy  # noqa: E402
-from tailwarp.eval.protocols import TurnSettings, command_steps, folder_eval_config, run_turn  # noqa: E402
+from tailwarp.eval.protocols import TurnSettings, folder_eval_config, run_turn, turn_freeze_steps  # noqa: E402
 
 
 def plan_offsets(plans: torch.Tensor, window_steps: int) -> torch.Tensor:
@@ -97,7 +97,7 @@ class Turns:
         env, s = self.env, TurnSettings(speeds_mps=(self.speed,), repeats=max(repeat_of_world) + 1,
                                         command_spread_s=s.command_spread_s, spread_seed=s.spread_seed,
                                         after_s=self.after_s)
-        start = np.maximum(command_steps(env, s, repeat_of_world) - 1, 0)
+        start = turn_freeze_steps(env, s, repeat_of_world)  # where eval.freeze_arm freezes
         act = self.policy
         if self.base == "frozen":
             act = arm_frozen_from(act, self.arm, start)

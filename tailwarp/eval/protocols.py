@@ -366,10 +366,13 @@ def impulse_steps(env, s: BalanceSettings, n: int) -> np.ndarray:
     return np.array([_steps(env, s.impulse_time_s + e) for e in extra], dtype=np.int64)
 
 
-def turn_freeze_steps(env, s: TurnSettings) -> np.ndarray:
-    """`[n]` the step before each world's turn command, in run_turn's world order: the policy sees the
-    command from its own step on and its arm answers at once, so eval.freeze_arm keeps this step's."""
-    return np.maximum(command_steps(env, s, [k for _ in s.speeds_mps for k in range(s.repeats)]) - 1, 0)
+def turn_freeze_steps(env, s: TurnSettings, repeat_of_world=None) -> np.ndarray:
+    """`[n]` the step before each world's turn command, in run_turn's world order (``repeat_of_world``
+    as command_steps' where run_turn was given ``worlds``): the policy sees the command from its own
+    step on and its arm answers at once, so eval.freeze_arm keeps this step's."""
+    if repeat_of_world is None:
+        repeat_of_world = [k for _ in s.speeds_mps for k in range(s.repeats)]
+    return np.maximum(command_steps(env, s, repeat_of_world) - 1, 0)
 
 
 def freeze_steps(env, task: str, s: EvalSettings) -> np.ndarray:
