@@ -143,6 +143,10 @@ def test_train_round_gives_a_locked_arm_job_its_own_run_folder(tmp_path):
     res = subprocess.run(["bash", str(REPO / "scripts/gpu/train_round.sh"), "balance:widowx:1:10:robot.arm_locked=true",
                           "balance:widowx:1:10:robot.arm_locked=true,agent.a=3"], cwd=REPO, env=env, capture_output=True, text=True)
     assert res.returncode == 2 and "two jobs for balance/widowx-locked/stage1" in res.stderr
+    # so is a second seed in the same run root (session 26): the error says how to run it beside the first
+    res = subprocess.run(["bash", str(REPO / "scripts/gpu/train_round.sh"), "balance:none:1:10:seed=0",
+                          "balance:none:1:10:seed=1"], cwd=REPO, env=env, capture_output=True, text=True)
+    assert res.returncode == 2 and "two jobs for balance/none/stage1" in res.stderr and "own run_root=runs_<name>" in res.stderr
 
 
 def test_train_round_bundles_more_than_seven_packs_and_unpacks_the_bundles(tmp_path):

@@ -22,7 +22,8 @@ BUDGET=${BUDGET:-480}; NUM_ENVS=${NUM_ENVS:-4096}; RUN_ROOT=${RUN_ROOT:-runs}; S
 DEADLINE=$(( $(date +%s) + BUDGET + STARTUP - MARGIN ))
 # Two jobs for one run folder would train it twice at once. It is also what an unquoted dict value does:
 # bash's brace expansion turns 'turn:none:2:9:c.g={a:1,b:2}' into two jobs, '...c.g=a:1' and '...c.g=b:2'
-# (session 5 lost both turn runs of a round to it). Quote every job that holds {...}.
+# (session 5 lost both turn runs of a round to it). Quote every job that holds {...}. Two seeds of one
+# task/robot/stage need two run roots (session 26: seed=1 jobs with run_root=runs_<name>_b).
 job_root() {  # the run root of a job: RUN_ROOT, or NAME next to it for a job holding run_root=NAME
   local name
   name=$(grep -oE '(^|[,:])run_root=[^,]*' <<< "$1" | tail -n 1 | sed -E 's/^[,:]?run_root=//')
@@ -48,7 +49,7 @@ for job in "$@"; do
   robot=$(job_robot "$job" "$robot")
   key="$root:$task/$robot/stage$stage"
   case "$seen" in *" $key "*)
-    echo "[round] error: two jobs for $task/$robot/stage$stage in $root. Quote a job holding {...}: bash's brace expansion splits it into one job per item." >&2
+    echo "[round] error: two jobs for $task/$robot/stage$stage in $root. A round resumes one run folder per task/robot/stage and run root: give a second seed or variant its own run_root=runs_<name>. Quote a job holding {...}: bash's brace expansion splits it into one job per item." >&2
     exit 2;;
   esac
   seen="$seen$key "
