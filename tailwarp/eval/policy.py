@@ -59,8 +59,8 @@ def _user_path(p) -> Path:
 def resolve_checkpoints(cfg) -> list[Path]:
     """``cfg.checkpoint`` as a list of checkpoint files.
 
-    null → the checkpoint of the newest finished run of the task, robot and stage under ``run_root``
-    (:func:`tailwarp.runner.resolve_checkpoint`); a file → itself; a run folder → the checkpoint its
+    null → the checkpoint of the newest finished run of the task, robot and stage under ``run_root``,
+    else the shipped policy ``<run_root>/zoo/<task>-<robot>/`` (:func:`tailwarp.runner.resolve_checkpoint`); a file → itself; a run folder → the checkpoint its
     manifest names, else its newest ``model_<k>.pt``; a list → each of those. Missing paths raise
     ``FileNotFoundError`` naming the path looked for.
     """
