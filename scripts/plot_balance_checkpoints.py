@@ -1,7 +1,7 @@
 """Balance survival and walking speed against training iteration, one line per run, from `mode=eval` outputs.
 
     python scripts/plot_balance_checkpoints.py EVAL_DIR [EVAL_DIR ...] --out FIG.png [--csv points.csv] [--ref LABEL=RATE ...]
-        [--from-csv earlier.csv ...]
+        [--from-csv earlier.csv ...] [--offset PATTERN=N ...]
 
 Every `<label>/metrics.json` of the EVAL_DIRs (`mode=eval task=balance` with several checkpoints of
 several runs) is one point: its checkpoint's run (the folder holding `model_<k>.pt`, or holding its
@@ -13,6 +13,10 @@ draws a horizontal reference line on the survival panel, e.g. `--ref "paper, Wid
 `--csv` writes the points (run, iteration, survival, survival in 50–100 N·s, walked, checkpoint).
 `--from-csv` adds the points of earlier `--csv` files (a run's evaluations of earlier sessions, whose
 eval folders are gone); a point of the EVAL_DIRs replaces one of the same run and iteration.
+`--offset PATTERN=N` adds N to the iterations of every run whose label contains PATTERN (of the
+EVAL_DIRs' points, before merging): a run started with `init_from` from another run's checkpoint counts
+its iterations from 0, and N (its manifest's `init_from.iterations`) puts it where its policy's training
+stands, beside the run it continues (session 26: `--offset 20261215-110218=850`).
 """
 
 from __future__ import annotations
@@ -66,6 +70,25 @@ def merge(*point_lists: list[dict]) -> list[dict]:
     return sorted(out.values(), key=lambda p: (p["run"], p["iteration"]))
 
 
+def parse_offset(text: str) -> tuple[str, int]:
+    pattern, sep, value = text.rpartition("=")
+    if not sep or not pattern or not value.isdigit():
+        raise argparse.ArgumentTypeError(f"--offset wants PATTERN=N with N a whole number of iterations, got {text!r}")
+    return pattern, int(value)
+
+
+def offset_points(points: list[dict], offsets: list[tuple[str, int]]) -> list[dict]:
+    """``points`` with each offset's N added to the iteration of the runs whose label holds its pattern;
+    a run matched by two patterns is refused (which N would be meant is not clear)."""
+    out = []
+    for p in points:
+        hits = [n for pattern, n in offsets if pattern in p["run"]]
+        if len(hits) > 1:
+            raise ValueError(f"run {p['run']!r} matches {len(hits)} --offset patterns")
+        out.append({**p, "iteration": p["iteration"] + hits[0]} if hits else p)
+    return out
+
+
 def parse_ref(text: str) -> tuple[str, float]:
     label, sep, value = text.rpartition("=")
     try:
@@ -106,10 +129,13 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--csv", type=Path, default=None)
     ap.add_argument("--ref", type=parse_ref, action="append", default=[])
     ap.add_argument("--from-csv", type=Path, action="append", default=[], help="points of an earlier --csv file")
+    ap.add_argument("--offset", type=parse_offset, action="append", default=[],
+                    help="PATTERN=N: add N to the iterations of the runs whose label holds PATTERN")
     args = ap.parse_args(argv)
     if not args.eval_dirs and not args.from_csv:
         ap.error("give EVAL_DIRs or --from-csv files")
-    points = merge(*(read_points_csv(f) for f in args.from_csv), collect(args.eval_dirs) if args.eval_dirs else [])
+    new = offset_points(collect(args.eval_dirs), args.offset) if args.eval_dirs else []
+    points = merge(*(read_points_csv(f) for f in args.from_csv), new)
     plot(points, args.out, args.ref)
     if args.csv:
         args.csv.parent.mkdir(parents=True, exist_ok=True)

@@ -74,3 +74,20 @@ def test_earlier_points_files_are_merged_and_new_evaluations_win(tmp_path):
         pb.read_points_csv(tmp_path / "bad.csv")
     with pytest.raises(SystemExit):
         pb.main(["--out", str(tmp_path / "i.png")])
+
+
+def test_an_offset_puts_a_continued_run_where_its_policy_stands(tmp_path, capsys):
+    # session 26: runs started with init_from from another run's iteration-850 checkpoint count from 0
+    _metrics(tmp_path / "e" / "a", "/r/runs_g/balance/widowx/stage1/20261215-110218-seed0/model_391.pt", 0.47)
+    _metrics(tmp_path / "e" / "b", "/r/runs_g/balance/none/stage1/20261215-110147-seed0/model_446.pt", 0.43)
+    _metrics(tmp_path / "e" / "c", "/r/runs_x/balance/none/stage1/20261215-001042-seed0/model_943.pt", 0.44)
+    assert pb.main([str(tmp_path / "e"), "--offset", "20261215-110218=850", "--offset", "110147=943",
+                    "--out", str(tmp_path / "f.png"), "--csv", str(tmp_path / "p.csv")]) == 0
+    rows = {(r["run"], r["iteration"]) for r in csv.DictReader((tmp_path / "p.csv").open())}
+    assert rows == {("widowx 20261215-110218-seed0", "1241"), ("none 20261215-110147-seed0", "1389"),
+                    ("none 20261215-001042-seed0", "943")}  # the run matched by no pattern keeps its count
+    with pytest.raises(ValueError, match="matches 2 --offset patterns"):
+        pb.offset_points(pb.collect([tmp_path / "e"]), [("110218", 1), ("seed0", 2)])
+    with pytest.raises(SystemExit):
+        pb.main([str(tmp_path / "e"), "--out", str(tmp_path / "g.png"), "--offset", "seed0=-5"])
+    assert "PATTERN=N" in capsys.readouterr().err
