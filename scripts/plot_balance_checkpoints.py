@@ -100,17 +100,30 @@ def parse_ref(text: str) -> tuple[str, float]:
     return label, rate
 
 
+def colours_key(run: str) -> tuple[str, str]:
+    """(robot folder, seed) of a run label ``<robot folder> <run folder>``: runs that share it share a colour."""
+    seed = re.search(r"seed\d+$", run)
+    return run.split(" ")[0], seed.group(0) if seed else run
+
+
 def plot(points: list[dict], out: Path, refs: list[tuple[str, float]]) -> None:
     import matplotlib.pyplot as plt
 
     from tailwarp.eval.figures import save_figure  # sets the Agg backend
 
-    fig, (ax_s, ax_v) = plt.subplots(1, 2, figsize=(11, 4))
-    for k, run in enumerate(dict.fromkeys(p["run"] for p in points)):
+    fig, (ax_s, ax_v) = plt.subplots(1, 2, figsize=(12, 4.5))
+    # one colour per robot and seed; a second run of them (one continued from another's checkpoint,
+    # e.g. with --offset) is dashed in that colour, a third dotted
+    by_key: dict[tuple[str, str], list[str]] = {}
+    for run in dict.fromkeys(p["run"] for p in points):
+        by_key.setdefault(colours_key(run), []).append(run)
+    colours = {run: f"C{k % 10}" for k, runs in enumerate(by_key.values()) for run in runs}
+    styles = {run: ("-", "--", ":", "-.")[min(j, 3)] for runs in by_key.values() for j, run in enumerate(runs)}
+    for run in colours:
         mine = [p for p in points if p["run"] == run]
         its = [p["iteration"] for p in mine]
-        ax_s.plot(its, [100 * p["survival"] for p in mine], "o-", color=f"C{k}", label=run)
-        ax_v.plot(its, [p["walked_mps"] for p in mine], "o-", color=f"C{k}", label=run)
+        ax_s.plot(its, [100 * p["survival"] for p in mine], marker="o", ls=styles[run], color=colours[run], label=run)
+        ax_v.plot(its, [p["walked_mps"] for p in mine], marker="o", ls=styles[run], color=colours[run], label=run)
     for j, (label, rate) in enumerate(refs):  # grey, one dash pattern each: not a run's colour
         ax_s.axhline(100 * rate, ls=(0, (4 + 2 * j, 2 + j)), lw=1, color="0.35", label=label)
     ax_s.set_ylabel("survival over the impulse grid (%)")

@@ -91,3 +91,9 @@ def test_an_offset_puts_a_continued_run_where_its_policy_stands(tmp_path, capsys
     with pytest.raises(SystemExit):
         pb.main([str(tmp_path / "e"), "--out", str(tmp_path / "g.png"), "--offset", "seed0=-5"])
     assert "PATTERN=N" in capsys.readouterr().err
+
+
+def test_a_continued_run_shares_its_robot_and_seed_colour_dashed():
+    assert pb.colours_key("widowx 20261215-110218-seed0") == pb.colours_key("widowx 20261215-001113-seed0")
+    assert pb.colours_key("widowx 20261215-110218-seed0") != pb.colours_key("widowx-locked 20261215-110218-seed0")
+    assert pb.colours_key("widowx 20261215-110218-seed0") != pb.colours_key("widowx 20261215-110218-seed1")
