@@ -2,7 +2,7 @@
 
     python scripts/balance_walk_profile.py FOLDER_OR_CKPT [...] [--labels a b ...] [--speeds 0.5 1 2 3]
         [--worlds 16] [--at-s 2.5 4.5] [--seed 0] [--out table.json] [--plot figure.png]
-    python scripts/balance_walk_profile.py --from-json a.json [...] [--plot figure.png]
+    python scripts/balance_walk_profile.py --from-json a.json [...] [--plot figure.png] [--panels "bare s0" ...]
 
 Session 25 found the walking balance policies walking slower as they trained on (0.68–0.93 → 0.45–0.55 m/s
 at 1 m/s commanded, one bare run standing), and session 26's runs, whose impulse curriculum was gated on
@@ -15,6 +15,8 @@ walking from the same standstill with its command held and no push, and the walk
 as in ``mode=eval``: the straight-line ground speed over the 0.5 s before each time of ``--at-s``
 (tailwarp.eval.metrics.speed_before_mps; 2.5 s is the evaluation's push time). Printed per commanded
 speed: the median walked speed over the worlds (and its quartiles in the JSON), and how many fell.
+The figure has one panel per time of ``--at-s``, or with ``--panels`` one panel per text, holding the
+profiles whose label contains it (at the first time of ``--at-s``).
 
 Why it matters: the paper's linear-velocity reward exp(−(V_cmd − V)²) (Table II, scale 1) pays a
 standing robot exp(−V_cmd²) of its maximum: 0.78 at 0.5 m/s, 0.37 at 1 m/s, 0.02 at 2 m/s. A policy
@@ -109,31 +111,59 @@ def table(results: list[dict], labels: list[str]) -> str:
     return "\n".join(lines)
 
 
-def plot(results: list[dict], labels: list[str], path: Path) -> None:
+def panels_of(results: list[dict], labels: list[str], panels: list[str] | None) -> list[tuple[str, float, list[int]]]:
+    """(title, time, indices of the profiles drawn) per panel: one per --at-s time with every profile,
+    or one per text of ``panels`` with the profiles whose label holds it, at the first time."""
+    at_s = results[0]["at_s"]
+    if not panels:
+        return [(f"walked over the 0.5 s before {a:g} s", a, list(range(len(results)))) for a in at_s]
+    out = []
+    for text in panels:
+        hit = [i for i, label in enumerate(labels) if text in label]
+        if not hit:
+            raise ValueError(f"--panels {text!r}: no profile's label holds it (labels: {', '.join(labels)})")
+        out.append((f"{text} (before {at_s[0]:g} s)", at_s[0], hit))
+    return out
+
+
+def _kind(label: str, panel_text: str | None) -> str:
+    return " ".join(label.replace(panel_text, " ").split()) if panel_text else label
+
+
+def plot(results: list[dict], labels: list[str], path: Path, panels: list[str] | None = None) -> None:
     import matplotlib
 
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
-    at_s = results[0]["at_s"]
-    fig, axes = plt.subplots(1, len(at_s), figsize=(5.2 * len(at_s), 4.4), squeeze=False)
+    layout = panels_of(results, labels, panels)
+    cols = min(len(layout), 3)
+    rows_n = -(-len(layout) // cols)
+    fig, axes = plt.subplots(rows_n, cols, figsize=(5.2 * cols, 4.4 * rows_n), squeeze=False)
     top = max(row["commanded_mps"] for r in results for row in r["rows"])
-    for ax, a in zip(axes[0], at_s):
+    for ax in axes.flat[len(layout):]:
+        ax.set_visible(False)
+    # with --panels, a profile's colour is that of its label less the panel's text (e.g. "shipped" in
+    # "shipped WidowX s0" under "WidowX s0"), the same in every panel
+    kinds = list(dict.fromkeys(_kind(labels[i], text) for text, i in
+                               ((t, i) for t, (_, _, idx) in zip(panels or [None] * len(layout), layout) for i in idx)))
+    for ax, text, (title, a, idx) in zip(axes.flat, panels or [None] * len(layout), layout):
         ax.plot([0, top], [0, top], color="0.7", lw=1, ls="--", label="as commanded")
-        for label, r in zip(labels, results):
+        for label, r in ((labels[i], results[i]) for i in idx):
             v = [row["commanded_mps"] for row in r["rows"]]
             m = [row[f"walked_{a:g}s"]["median"] for row in r["rows"]]
             lo = [row[f"walked_{a:g}s"]["q25"] for row in r["rows"]]
             hi = [row[f"walked_{a:g}s"]["q75"] for row in r["rows"]]
-            line, = ax.plot(v, m, marker="o", label=label)
-            ax.fill_between(v, lo, hi, color=line.get_color(), alpha=0.15)
+            colour = f"C{kinds.index(_kind(label, text)) % 10}"
+            ax.plot(v, m, marker="o", label=label, color=colour)
+            ax.fill_between(v, lo, hi, color=colour, alpha=0.15)
         ax.set_xlabel("commanded speed (m/s)")
-        ax.set_title(f"walked over the 0.5 s before {a:g} s", fontsize=10)
+        ax.set_title(title, fontsize=10)
         ax.set_ylabel("walked (m/s; median and quartiles of the worlds)")
         ax.set_xlim(0, top * 1.05)
         ax.set_ylim(0, top * 1.05)
         ax.grid(alpha=0.3)
-    axes[0][0].legend(fontsize=8)
+        ax.legend(fontsize=8)
     fig.suptitle("Balance policies walking without a push")
     fig.tight_layout()
     fig.savefig(path, dpi=120)
@@ -152,6 +182,7 @@ def main(argv=None) -> None:
     ap.add_argument("--out", type=Path, help="write the profiles as JSON")
     ap.add_argument("--from-json", nargs="*", type=Path, default=[], help="earlier --out files to print or plot")
     ap.add_argument("--plot", type=Path, help="write a figure of walked against commanded speed")
+    ap.add_argument("--panels", nargs="+", help="one panel per text, of the profiles whose label holds it")
     args = ap.parse_args(argv)
     if not args.checkpoints and not args.from_json:
         ap.error("give checkpoints, or --from-json files")
@@ -179,7 +210,7 @@ def main(argv=None) -> None:
         args.out.parent.mkdir(parents=True, exist_ok=True)
         args.out.write_text(json.dumps({"labels": labels, "results": results}, indent=1))
     if args.plot:
-        plot(results, labels, args.plot)
+        plot(results, labels, args.plot, args.panels)
         print(f"wrote {args.plot}")
 
 

@@ -40,7 +40,10 @@ def test_a_shipped_walking_policy_walks_faster_when_commanded_faster(tmp_path):
     assert rows[0]["fell"] == rows[1]["fell"] == 0
     assert 0.2 < slow < 0.8 and 1.4 < fast < 2.2  # shipped (session 22): 0.76 / 1.77 m/s at 1 / 2 m/s in mode=eval
     assert (tmp_path / "p.png").stat().st_size > 10_000
-    wp.main(["--from-json", str(out)])  # prints again from the file
+    wp.main(["--from-json", str(out), "--plot", str(tmp_path / "q.png"), "--panels", "widowx"])  # again from the file
+    assert (tmp_path / "q.png").stat().st_size > 10_000
+    with pytest.raises(ValueError, match="no profile's label holds it"):
+        wp.main(["--from-json", str(out), "--plot", str(tmp_path / "r.png"), "--panels", "viperx"])
 
 
 def test_a_policy_of_another_task_is_refused():
