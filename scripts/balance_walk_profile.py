@@ -111,18 +111,18 @@ def table(results: list[dict], labels: list[str]) -> str:
     return "\n".join(lines)
 
 
-def panels_of(results: list[dict], labels: list[str], panels: list[str] | None) -> list[tuple[str, float, list[int]]]:
-    """(title, time, indices of the profiles drawn) per panel: one per --at-s time with every profile,
-    or one per text of ``panels`` with the profiles whose label holds it, at the first time."""
+def panels_of(results: list[dict], labels: list[str], panels: list[str] | None) -> list[tuple[str, float, list[int], str | None]]:
+    """(title, time, indices of the profiles drawn, panel text) per panel: one per --at-s time with every
+    profile (text None), or one per text of ``panels`` with the profiles whose label holds it, at the first time."""
     at_s = results[0]["at_s"]
     if not panels:
-        return [(f"walked over the 0.5 s before {a:g} s", a, list(range(len(results)))) for a in at_s]
+        return [(f"walked over the 0.5 s before {a:g} s", a, list(range(len(results))), None) for a in at_s]
     out = []
     for text in panels:
         hit = [i for i, label in enumerate(labels) if text in label]
         if not hit:
             raise ValueError(f"--panels {text!r}: no profile's label holds it (labels: {', '.join(labels)})")
-        out.append((f"{text} (before {at_s[0]:g} s)", at_s[0], hit))
+        out.append((f"{text} (before {at_s[0]:g} s)", at_s[0], hit, text))
     return out
 
 
@@ -131,10 +131,9 @@ def _kind(label: str, panel_text: str | None) -> str:
 
 
 def plot(results: list[dict], labels: list[str], path: Path, panels: list[str] | None = None) -> None:
-    import matplotlib
-
-    matplotlib.use("Agg")
     import matplotlib.pyplot as plt
+
+    from tailwarp.eval.figures import save_figure  # sets the Agg backend
 
     layout = panels_of(results, labels, panels)
     cols = min(len(layout), 3)
@@ -145,9 +144,8 @@ def plot(results: list[dict], labels: list[str], path: Path, panels: list[str] |
         ax.set_visible(False)
     # with --panels, a profile's colour is that of its label less the panel's text (e.g. "shipped" in
     # "shipped WidowX s0" under "WidowX s0"), the same in every panel
-    kinds = list(dict.fromkeys(_kind(labels[i], text) for text, i in
-                               ((t, i) for t, (_, _, idx) in zip(panels or [None] * len(layout), layout) for i in idx)))
-    for ax, text, (title, a, idx) in zip(axes.flat, panels or [None] * len(layout), layout):
+    kinds = list(dict.fromkeys(_kind(labels[i], text) for _, _, idx, text in layout for i in idx))
+    for ax, (title, a, idx, text) in zip(axes.flat, layout):
         ax.plot([0, top], [0, top], color="0.7", lw=1, ls="--", label="as commanded")
         for label, r in ((labels[i], results[i]) for i in idx):
             v = [row["commanded_mps"] for row in r["rows"]]
@@ -165,9 +163,7 @@ def plot(results: list[dict], labels: list[str], path: Path, panels: list[str] |
         ax.grid(alpha=0.3)
         ax.legend(fontsize=8)
     fig.suptitle("Balance policies walking without a push")
-    fig.tight_layout()
-    fig.savefig(path, dpi=120)
-    plt.close(fig)
+    save_figure(fig, path)
 
 
 def main(argv=None) -> None:
