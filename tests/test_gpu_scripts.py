@@ -218,3 +218,35 @@ def test_train_round_shares_the_64_mib_trip_back_between_its_packs(tmp_path):
     _fake_run(few / "runs", "turn", "none", 2)
     res = subprocess.run(["bash", str(REPO / "scripts/gpu/train_round.sh")], cwd=REPO, env=env2, capture_output=True, text=True)
     assert "[round] packing 1 run folders, each pack up to 15.0 MB" in res.stdout, res.stdout
+
+
+def test_balance_sharp_round_starts_five_runs_from_the_shipped_policies(tmp_path, compose_cfg):
+    # scripts/gpu/rounds/balance_sharp.sh is the Plan's next round, tracked so a new checkout has it: its
+    # jobs must name starts that ship in runs/zoo, give each seed its own run root, and compose as configs
+    import tailwarp.config as tc
+
+    env = _round_env(tmp_path)
+    res = subprocess.run(["bash", str(REPO / "scripts/gpu/rounds/balance_sharp.sh")], cwd=REPO, env=env,
+                         capture_output=True, text=True)
+    assert res.returncode == 0, res.stderr
+    calls = (tmp_path / "calls.txt").read_text().splitlines()
+    assert len(calls) == 5
+    seen = set()
+    for call in calls:
+        args = call.split()[call.split().index("tailwarp") + 1:]
+        opts = dict(a.split("=", 1) for a in args)
+        assert opts["experiment"] == "balance_sharp_walk" and opts["init_curriculum"] == "checkpoint"
+        assert (REPO / opts["init_from"] / "policy.pt").is_file() and opts["resume"] == "false"
+        root = Path(opts["run_root"]).name
+        assert root == {"0": "runs_balsharp", "1": "runs_balsharp_b"}[opts["seed"]]
+        seen.add((opts["robot"], opts.get("robot.arm_locked", "false"), opts["seed"]))
+        keep = [a for a in args if not a.startswith(("run_root=", "time_deadline_unix=", "resume=", "device="))]
+        tc.validate_config(compose_cfg(*keep))  # every override is a real key with a valid value
+    assert seen == {("none", "false", "0"), ("widowx", "false", "0"), ("widowx", "true", "0"),
+                    ("none", "false", "1"), ("widowx", "false", "1")}
+    # without its starts the round refuses before anything runs
+    env["STUB_LOG"] = str(tmp_path / "calls2.txt")
+    res = subprocess.run(["bash", str(REPO / "scripts/gpu/rounds/balance_sharp.sh")], cwd=REPO,
+                         env={**env, "ZOO": str(tmp_path / "nozoo")}, capture_output=True, text=True)
+    assert res.returncode == 2 and "no shipped policy" in res.stderr and "balance-none" in res.stderr
+    assert not (tmp_path / "calls2.txt").exists()

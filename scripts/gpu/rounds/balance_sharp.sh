@@ -1,0 +1,27 @@
+#!/usr/bin/env bash
+# The next walking-balance round (docs/training.md, Plan): the shipped walking balance policies trained on
+# with experiment=balance_sharp_walk (r_v's kernel exp(-4 (dV)^2), ours), curriculum carried over, no gate.
+# Tracked, so that it survives a new checkout (sessions 26-27 kept their rounds in git-ignored .gpu_s*/
+# folders, lost with the checkout): its starts are the shipped policies runs/zoo/balance-{none,widowx,widowx-locked}.
+# runs/zoo and docs/ do not fit a command's 64 MiB beside .devkit/b, so copy the three starts to a git-ignored
+# folder and move those two aside before the calls (docs/training.md, Plan):
+#   mkdir -p .gpu_starts && cp -r runs/zoo/balance-{none,widowx,widowx-locked} .gpu_starts/
+# On the GPU machine, after `. .devkit/b/env.sh` (carry [".devkit/b", ".gpu_starts"]):
+#   ZOO=.gpu_starts BUDGET=420 STARTUP=110 bash scripts/gpu/rounds/balance_sharp.sh   # first round, fresh machine
+#   ZOO=.gpu_starts BUDGET=420 STARTUP=50 bash scripts/gpu/rounds/balance_sharp.sh    # later rounds resume the folders
+# Seed 1 starts from seed 0's shipped policy (seed 1's were never shipped): a second draw of the training's
+# noise from the same start. Run roots runs_balsharp (seed 0) and runs_balsharp_b (seed 1), git-ignored.
+# ZOO: the folder of starts (default runs/zoo; any made by scripts/make_zoo.py --zoo DIR); NUM_ENVS as train_round.sh.
+set -eu
+here=$(cd "$(dirname "${BASH_SOURCE[0]}")" && pwd)
+Z=${ZOO:-runs/zoo}
+B="experiment=balance_sharp_walk,spread_episode_starts=true,env_compile=true,init_curriculum=checkpoint"
+for start in balance-none balance-widowx balance-widowx-locked; do
+  [ -f "$Z/$start/manifest.json" ] || { echo "[balance_sharp] error: no shipped policy $Z/$start (manifest.json missing); run from the project root or set ZOO=" >&2; exit 2; }
+done
+NUM_ENVS=${NUM_ENVS:-4096} exec bash "$here/../train_round.sh" \
+  "balance:none:1:3000:$B,run_root=runs_balsharp,seed=0,init_from=$Z/balance-none" \
+  "balance:widowx:1:3000:$B,run_root=runs_balsharp,seed=0,init_from=$Z/balance-widowx" \
+  "balance:widowx:1:3000:$B,run_root=runs_balsharp,seed=0,robot.arm_locked=true,init_from=$Z/balance-widowx-locked" \
+  "balance:none:1:3000:$B,run_root=runs_balsharp_b,seed=1,init_from=$Z/balance-none" \
+  "balance:widowx:1:3000:$B,run_root=runs_balsharp_b,seed=1,init_from=$Z/balance-widowx"
