@@ -1,6 +1,6 @@
 """Two balance evaluations, push by push: which pushes only one of them survived, and is that chance?
 
-    python scripts/compare_balance_grids.py A B [--region] [--level-deg 30]
+    python scripts/compare_balance_grids.py A B [--also A2 B2 ...] [--region] [--level-deg 30]
 
 A and B are `mode=eval task=balance` outputs of one checkpoint each: a `metrics.json`, or a folder
 holding one (a multi-checkpoint evaluation keeps one folder per label, e.g.
@@ -12,6 +12,12 @@ level pushes (within `--level-deg` of the horizontal, where walking robots diffe
 many pushes each survived, how many only A or only B survived, and McNemar's exact two-sided p over
 those (tailwarp.eval.metrics.paired_survival). A difference of a few points on the 337-push grid
 can be significant or not depending on how the outcomes pair up; this says which.
+
+`--also A2 B2` (repeatable) pools more pairs into the test: each pair is the same two policies over
+another draw of the start-state noise (e.g. `mode=eval ... seed=1`, `runs/zoo/compare/balance_walking_seed1`),
+checked for a common grid pair by pair, then counted push by push with the first (session 29: the
+shipped walking policies over three draws, 1011 pushes). Both sides of a pair must share their `seed`:
+metrics.json does not record it, results.md's protocol settings do.
 """
 
 from __future__ import annotations
@@ -40,14 +46,23 @@ def load_grid(path: Path) -> tuple[np.ndarray, np.ndarray]:
             np.array([bool(g["survived"]) for g in m["grid"]], dtype=bool))
 
 
+def pool(grids: list[tuple[np.ndarray, np.ndarray]]) -> tuple[np.ndarray, np.ndarray]:
+    """Several evaluations' grids as one: the impulses ``[sum P, 3]`` and survived flags, in turn."""
+    return np.concatenate([j for j, _ in grids]), np.concatenate([s for _, s in grids])
+
+
+def check_same_grid(ja: np.ndarray, jb: np.ndarray) -> None:
+    if ja.shape != jb.shape or not np.allclose(ja, jb):
+        raise ValueError("the two evaluations cover different grids of impulses: evaluate both with the "
+                         "same eval.balance settings")
+
+
 def compare(a: tuple[np.ndarray, np.ndarray], b: tuple[np.ndarray, np.ndarray], level_deg: float = 30.0,
             region_only: bool = False) -> list[dict]:
     """Per subset of the grid (all, the training region, its level pushes): the survived counts of A
     and B, the pushes only one survived, and McNemar's exact p."""
     (ja, sa), (jb, sb) = a, b
-    if ja.shape != jb.shape or not np.allclose(ja, jb):
-        raise ValueError("the two evaluations cover different grids of impulses: evaluate both with the "
-                         "same eval.balance settings")
+    check_same_grid(ja, jb)
     region = in_training_region(ja)
     subsets = [("training region, 50-100 N·s", region),
                (f"its level pushes (within {level_deg:g}°)", region & (np.abs(push_elevation_deg(ja)) <= level_deg))]
@@ -65,14 +80,26 @@ def main(argv=None) -> None:
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("a", type=Path, help="a balance evaluation's metrics.json or its folder")
     ap.add_argument("b", type=Path, help="the other, over the same grid")
+    ap.add_argument("--also", nargs=2, action="append", type=Path, default=[], metavar=("A2", "B2"),
+                    help="another pair of the same two policies over another draw (seed), pooled with A B; repeatable")
     ap.add_argument("--region", action="store_true", help="the training region only")
     ap.add_argument("--level-deg", type=float, default=30.0, help="level: within this of the horizontal (default 30)")
     args = ap.parse_args(argv)
     try:
-        rows = compare(load_grid(args.a), load_grid(args.b), args.level_deg, args.region)
+        pairs = [(load_grid(a), load_grid(b)) for a, b in [(args.a, args.b), *args.also]]
+        for (a, b), names in zip(pairs, [(args.a, args.b), *args.also]):
+            try:
+                check_same_grid(a[0], b[0])
+            except ValueError as e:
+                raise ValueError(f"{names[0]} against {names[1]}: {e}") from None
+        rows = compare(pool([a for a, _ in pairs]), pool([b for _, b in pairs]), args.level_deg, args.region)
     except (FileNotFoundError, ValueError) as e:
         sys.exit(f"compare_balance_grids: {e}")
-    print(f"A: {args.a}\nB: {args.b}\n")
+    print(f"A: {', '.join(str(a) for a in [args.a, *(x for x, _ in args.also)])}")
+    print(f"B: {', '.join(str(b) for b in [args.b, *(y for _, y in args.also)])}")
+    if args.also:
+        print(f"({len(pairs)} pairs pooled push by push)")
+    print()
     print("| pushes | of | A survived | B survived | only A | only B | McNemar exact p |")
     print("|---|---|---|---|---|---|---|")
     for r in rows:

@@ -34,6 +34,10 @@ commands=(
   # the -standing ones above (sessions 10-14) stand still when commanded to walk, and survive more pushes
   "$E task=balance checkpoint=[$Z/balance-none,$Z/balance-widowx,$Z/balance-widowx-locked] out=$C/balance_walking"
   "$E task=balance checkpoint=[$Z/balance-none,$Z/balance-widowx,$Z/balance-widowx-locked] +eval.balance.impulse_spread_s=0.4 out=$C/balance_walking_spread"
+  # the same grid under two more draws of the start-state noise (seed 1, 2): pooled with balance_walking by
+  # `scripts/compare_balance_grids.py A B --also A1 B1 --also A2 B2`, 1011 pushes a policy (session 29)
+  "$E task=balance checkpoint=[$Z/balance-none,$Z/balance-widowx,$Z/balance-widowx-locked] seed=1 out=$C/balance_walking_seed1"
+  "$E task=balance checkpoint=[$Z/balance-none,$Z/balance-widowx,$Z/balance-widowx-locked] seed=2 out=$C/balance_walking_seed2"
   # longer, milder pushes (the paper gives no pulse length; ours is 0.1 s): the same impulses over 0.3 and 0.5 s
   "$E task=balance checkpoint=[$Z/balance-none,$Z/balance-widowx,$Z/balance-widowx-locked] task.events.impulse.duration_s=0.3 out=$C/balance_walking_pulse_0.3s"
   "$E task=balance checkpoint=[$Z/balance-none,$Z/balance-widowx,$Z/balance-widowx-locked] task.events.impulse.duration_s=0.5 out=$C/balance_walking_pulse_0.5s"

@@ -55,3 +55,18 @@ def test_the_shipped_walking_widowx_loses_pushes_with_its_arm_frozen(capsys):
     assert np.isclose(whole["a"] / 337, 0.409, atol=0.001)  # README: 40.9 %
     cg.main([str(a), str(b)])
     assert "| whole grid | 337 |" in capsys.readouterr().out
+
+
+def test_also_pools_pairs_push_by_push_and_names_a_mismatched_pair(tmp_path, capsys):
+    J = [[0, 60, 0], [0, -70, 0], [0, 20, 0]]
+    a0, b0 = _write(tmp_path / "a0", J, [True, False, True]), _write(tmp_path / "b0", J, [False, False, True])
+    a1, b1 = _write(tmp_path / "a1", J, [True, True, True]), _write(tmp_path / "b1", J, [False, True, False])
+    pooled = cg.compare(cg.pool([cg.load_grid(a0), cg.load_grid(a1)]), cg.pool([cg.load_grid(b0), cg.load_grid(b1)]))[0]
+    assert (pooled["pushes"], pooled["a"], pooled["b"], pooled["only_a"], pooled["only_b"]) == (6, 5, 2, 3, 0)
+    assert pooled["p"] == pytest.approx(0.25)  # 2·P(X = 0), X ~ Bin(3, 1/2)
+    cg.main([str(a0), str(b0), "--also", str(a1), str(b1)])
+    out = capsys.readouterr().out
+    assert "(2 pairs pooled push by push)" in out and "| whole grid | 6 | 5 (83.3%) | 2 (33.3%) | 3 | 0 | 0.2500 |" in out
+    other = _write(tmp_path / "other", [[0, 60, 0], [0, -70, 0], [0, 30, 0]], [True, True, True])
+    with pytest.raises(SystemExit, match=r"a1 against .*other: the two evaluations cover different grids"):
+        cg.main([str(a0), str(b0), "--also", str(a1), str(other)])
