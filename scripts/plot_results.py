@@ -72,6 +72,8 @@ def panels(compare: Path) -> list[dict]:
         out.append({"title": "aerial: landings on the feet (of 12 drops)", "ylabel": "drops", "bars": bars})
     mean, sample = load(compare, "balance"), load(compare, "balance_sample")
     walking = load(compare, "balance_walking")
+    # the walking grid under more draws of start noise (eval seed 1, 2; session 29): their mean beside seed 0's bar
+    draws = [walking, load(compare, "balance_walking_seed1"), load(compare, "balance_walking_seed2")]
     if mean or walking:
         bars = []
         for r in [r for r in ROBOTS if r in mean or r in walking]:
@@ -81,6 +83,8 @@ def panels(compare: Path) -> list[dict]:
                 bars.append((r, "ours, standing, sampled actions", 100 * sample[r]["survival_rate"]))
             if r in walking:
                 bars.append((r, "ours, walking", 100 * walking[r]["survival_rate"]))
+            if all(r in d for d in draws):
+                bars.append((r, "ours, walking, mean of 3 draws", 100 * sum(d[r]["survival_rate"] for d in draws) / 3))
             bars += _paper(r, "paper", PAPER["balance"]["survival_rate"], 100)
         out.append({"title": "balance: survival over the impulse grid", "ylabel": "%", "bars": bars})
     spread = load(compare, "turn_64_spread")

@@ -30,6 +30,10 @@ def test_bars_are_the_shipped_metrics_and_the_papers(tmp_path):
     assert bal[("widowx", "ours, standing, sampled actions")] == pytest.approx(100 * sample["survival_rate"])
     walking = json.loads((COMPARE / "balance_walking" / "none" / "metrics.json").read_text())
     assert bal[("none", "ours, walking")] == pytest.approx(100 * walking["survival_rate"])
+    rates = [json.loads((COMPARE / d / "widowx" / "metrics.json").read_text())["survival_rate"]
+             for d in ("balance_walking", "balance_walking_seed1", "balance_walking_seed2")]
+    assert bal[("widowx", "ours, walking, mean of 3 draws")] == pytest.approx(100 * sum(rates) / 3)
+    assert len(set(rates)) > 1  # three draws, not one evaluation three times
     turn = json.loads((COMPARE / "turn_repeats" / "none" / "metrics.json").read_text())
     spread = json.loads((COMPARE / "turn_64_spread" / "widowx" / "metrics.json").read_text())
     over_gait = dict(((g, s), v) for g, s, v in ps["turn 135°, command over the gait:push-out (m)"])
