@@ -20,6 +20,9 @@ E="$PY -m tailwarp mode=eval device=cpu"
 T2="[2.5,3.0]"
 commands=(
   "$E task=aerial checkpoint=[$Z/aerial-none,$Z/aerial-widowx,$Z/aerial-viperx] out=$C/aerial"
+  # the paper's 12 drops under two more draws of the start-state noise (seed 1, 2; session 29): is a landing a draw's luck?
+  "$E task=aerial checkpoint=[$Z/aerial-none,$Z/aerial-widowx,$Z/aerial-viperx] seed=1 out=$C/aerial_seed1"
+  "$E task=aerial checkpoint=[$Z/aerial-none,$Z/aerial-widowx,$Z/aerial-viperx] seed=2 out=$C/aerial_seed2"
   # eased drops (lower, less tilted: what the drop_scale curriculum trains up to), to see landings below the paper's grid
   "$E task=aerial checkpoint=[$Z/aerial-none,$Z/aerial-widowx,$Z/aerial-viperx] +eval.aerial.heights_m=[1.0,1.25,1.5] +eval.aerial.angles_deg=[45,60,75,90] out=$C/aerial_eased"
   # the paper's ranges on a finer grid (7 heights x 5 angles, 1.5-2.25 m x 90-120 deg): is a landing rate a grid's luck?
