@@ -28,6 +28,10 @@ commands=(
   # the paper's ranges on a finer grid (7 heights x 5 angles, 1.5-2.25 m x 90-120 deg): is a landing rate a grid's luck?
   "$E task=aerial checkpoint=[$Z/aerial-none,$Z/aerial-widowx,$Z/aerial-viperx] +eval.aerial.heights_m=[1.5,1.625,1.75,1.875,2.0,2.125,2.25] +eval.aerial.angles_deg=[90,97.5,105,112.5,120] out=$C/aerial_dense"
   "$E task=balance checkpoint=[$Z/balance-none-standing,$Z/balance-widowx-standing,$Z/balance-widowx-locked-standing] out=$C/balance"
+  # the standing policies under two more draws of the start-state noise (seed 1, 2; session 29), pooled with
+  # `scripts/compare_balance_grids.py ... --also`
+  "$E task=balance checkpoint=[$Z/balance-none-standing,$Z/balance-widowx-standing,$Z/balance-widowx-locked-standing] seed=1 out=$C/balance_seed1"
+  "$E task=balance checkpoint=[$Z/balance-none-standing,$Z/balance-widowx-standing,$Z/balance-widowx-locked-standing] seed=2 out=$C/balance_seed2"
   # walking at 2 m/s instead of 1: the locked-arm policy falls while walking at 1 m/s (9.2 % of the grid), at 0.5 / 2 / 3 m/s never
   "$E task=balance checkpoint=[$Z/balance-none-standing,$Z/balance-widowx-standing,$Z/balance-widowx-locked-standing] +eval.balance.speed_mps=2.0 out=$C/balance_2mps"
   "$E task=balance checkpoint=[$Z/balance-none-standing,$Z/balance-widowx-standing] +eval.actions=sample out=$C/balance_sample"
