@@ -52,6 +52,7 @@ def pool(grids: list[tuple[np.ndarray, np.ndarray]]) -> tuple[np.ndarray, np.nda
 
 
 def check_same_grid(ja: np.ndarray, jb: np.ndarray) -> None:
+    """Raise ValueError unless two evaluations' impulses ``[P, 3]`` are the same grid, push for push."""
     if ja.shape != jb.shape or not np.allclose(ja, jb):
         raise ValueError("the two evaluations cover different grids of impulses: evaluate both with the "
                          "same eval.balance settings")
@@ -86,12 +87,14 @@ def main(argv=None) -> None:
     ap.add_argument("--level-deg", type=float, default=30.0, help="level: within this of the horizontal (default 30)")
     args = ap.parse_args(argv)
     try:
-        pairs = [(load_grid(a), load_grid(b)) for a, b in [(args.a, args.b), *args.also]]
-        for (a, b), names in zip(pairs, [(args.a, args.b), *args.also]):
+        pairs = []
+        for pa, pb in [(args.a, args.b), *args.also]:
+            a, b = load_grid(pa), load_grid(pb)
             try:
                 check_same_grid(a[0], b[0])
             except ValueError as e:
-                raise ValueError(f"{names[0]} against {names[1]}: {e}") from None
+                raise ValueError(f"{pa} against {pb}: {e}") from None
+            pairs.append((a, b))
         rows = compare(pool([a for a, _ in pairs]), pool([b for _, b in pairs]), args.level_deg, args.region)
     except (FileNotFoundError, ValueError) as e:
         sys.exit(f"compare_balance_grids: {e}")
