@@ -250,3 +250,49 @@ def test_balance_sharp_round_starts_five_runs_from_the_shipped_policies(tmp_path
                          env={**env, "ZOO": str(tmp_path / "nozoo")}, capture_output=True, text=True)
     assert res.returncode == 2 and "no shipped policy" in res.stderr and "balance-none" in res.stderr
     assert not (tmp_path / "calls2.txt").exists()
+
+
+def test_bench_physics_options_benches_each_option_on_a_model_that_has_it(tmp_path, compose_cfg):
+    # scripts/gpu/bench_physics_options.sh: one `mode=bench` per physics option; `python` is stubbed to record
+    # its command line and write a result, so the table it prints is checked without a simulator. Each job's
+    # overrides must compose and change the built model as named (a wrong key would bench the defaults).
+    import numpy as np
+
+    import tailwarp.config as tc
+    from tailwarp.robots import build_robot
+
+    stub = tmp_path / "bin"
+    stub.mkdir()
+    (stub / "python").write_text(
+        '#!/usr/bin/env bash\nif [ "$1" = "-m" ]; then echo "$@" >> "$STUB_LOG"; out=""\n'
+        'for a in "$@"; do case $a in out=*) out=${a#out=};; esac; done\n'
+        'n=$(wc -l < "$STUB_LOG")\n'
+        'echo "{\\"physics_steps_per_s\\": $((n * 1000)), \\"env_steps_per_s\\": 10, \\"env_step_ms\\": 2.0,'
+        ' \\"step_breakdown_ms\\": {\\"physics\\": 1.5}}" > "$out"; else exec ' + sys.executable + ' "$@"; fi\n')
+    (stub / "python").chmod(0o755)
+    env = {**os.environ, "PATH": f"{stub}:{os.environ['PATH']}", "OUT": str(tmp_path / "out"),
+           "STUB_LOG": str(tmp_path / "calls.txt"), "DEVICE": "cpu", "NUM_ENVS": "8",
+           "JOBS": "base pyramidal nofriction pyramidal_nofriction cg caps10 base_again"}
+    res = subprocess.run(["bash", str(REPO / "scripts/gpu/bench_physics_options.sh")], cwd=REPO, env=env,
+                         capture_output=True, text=True)
+    assert res.returncode == 0, res.stderr
+    calls = (tmp_path / "calls.txt").read_text().splitlines()
+    assert len(calls) == 7
+    table = res.stdout.splitlines()[-7:]
+    assert [row.split()[0] for row in table] == env["JOBS"].split()  # in the order run, baseline first and last
+    assert table[0].split()[1] == "1000" and table[-1].split()[1] == "7000"
+    for call, name in zip(calls, env["JOBS"].split()):
+        args = call.split()[2:]
+        keep = [a for a in args if not a.startswith(("out=", "device="))]
+        cfg = compose_cfg(*keep)
+        tc.validate_config(cfg)
+        m = build_robot(cfg.robot, cfg.sim).mjm
+        assert (m.opt.cone == 0) == ("pyramidal" in name)  # mjCONE_PYRAMIDAL = 0
+        assert (np.all(m.dof_frictionloss == 0)) == ("nofriction" in name)
+        assert (m.opt.solver == 1) == (name == "cg")  # mjSOL_CG = 1
+        assert m.opt.iterations == (10 if name == "caps10" else 20)
+    # an unknown option is refused before anything runs
+    res = subprocess.run(["bash", str(REPO / "scripts/gpu/bench_physics_options.sh")], cwd=REPO,
+                         env={**env, "JOBS": "pyramidl", "STUB_LOG": str(tmp_path / "calls2.txt")},
+                         capture_output=True, text=True)
+    assert res.returncode == 2 and "unknown job 'pyramidl'" in res.stderr and not (tmp_path / "calls2.txt").exists()

@@ -1,0 +1,43 @@
+#!/usr/bin/env bash
+# What the physics options cost (README Throughput, "Where the time goes"): `mode=bench` for one robot
+# at NUM_ENVS worlds under the shipped solver settings and under one change each: pyramidal friction
+# cones, no joint frictionloss (18 always-active constraint rows per world), the CG solver, the lower
+# Newton caps 10 / 20. The shipped policies trained with the defaults (conf/sim/default.yaml); this
+# measures speed only, not whether a policy behaves the same (docs/robots.md says what the defaults buy).
+# The baseline runs first and last, so drift of the card between jobs shows.
+# Usage (GPU machine, after `. .devkit/b/env.sh`):  OUT=$OUT ROBOT=widowx NUM_ENVS=4096 bash scripts/gpu/bench_physics_options.sh
+# On this machine's CPU (a hint only; CPU cost is per-world work, the GPU's launch count):
+#   DEVICE=cpu NUM_ENVS=256 STEPS=50 OUT=/tmp/pb bash scripts/gpu/bench_physics_options.sh
+set -u
+out=${OUT:?set OUT to the folder for the JSON files}
+robot=${ROBOT:-widowx}; n=${NUM_ENVS:-4096}; steps=${STEPS:-200}; dev=${DEVICE:-cuda}; task=${TASK:-balance}
+mkdir -p "$out"
+nofric="robot.legs.frictionloss=0"; [ "$robot" = none ] || nofric="$nofric robot.arm.frictionloss=0"
+job() {
+  local name=$1; shift
+  echo "[bench_physics_options] $name: $*"
+  python -m tailwarp mode=bench task="$task" robot="$robot" device="$dev" num_envs="$n" bench.steps="$steps" \
+    bench.train_iterations="${TRAIN_ITERS:-0}" env_compile="${ENV_COMPILE:-false}" out="$out/physics-$robot-$n-$name.json" "$@" \
+    > "$out/physics-$robot-$n-$name.log" 2>&1 || echo "[bench_physics_options] $name failed (see its .log)"
+}
+declare -A opts=(
+  [base]="" [pyramidal]="sim.cone=pyramidal" [nofriction]="$nofric"
+  [pyramidal_nofriction]="sim.cone=pyramidal $nofric" [cg]="sim.solver=cg"
+  [caps10]="sim.iterations=10 sim.ls_iterations=20" [base_again]=""
+)
+# JOBS: which of them, in order (default: the four that matter; on the CPU cg and caps10 gained nothing)
+for name in ${JOBS:-base pyramidal nofriction pyramidal_nofriction base_again}; do
+  [ -n "${opts[$name]+x}" ] || { echo "[bench_physics_options] error: unknown job '$name' (known: ${!opts[*]})" >&2; exit 2; }
+  job "$name" ${opts[$name]}
+done
+python - "$out" "$robot" "$n" <<'PY'
+import json, sys
+from pathlib import Path
+out, robot, n = Path(sys.argv[1]), sys.argv[2], sys.argv[3]
+print(f"{'option':22s} {'physics/s':>10s} {'env/s':>9s} {'physics in step ms':>19s} {'step ms':>8s}")
+for f in sorted(out.glob(f"physics-{robot}-{n}-*.json"), key=lambda p: p.stat().st_mtime):
+    d = json.loads(f.read_text())
+    name = f.stem.split(f"-{n}-", 1)[1]
+    print(f"{name:22s} {d['physics_steps_per_s']:10.0f} {d['env_steps_per_s']:9.0f} "
+          f"{d['step_breakdown_ms']['physics']:19.2f} {d['env_step_ms']:8.2f}")
+PY
