@@ -2,16 +2,16 @@ mode: train
 device: cuda
 num_envs: 4096
 max_iterations: 3000
-time_budget_s: 500.0
-time_deadline_unix: 1797294824.0
+time_budget_s: 400.0
+time_deadline_unix: 1797367643.0
 env_compile: true
 arm_std_max: null
 spread_episode_starts: true
 seed: 0
-run_root: /work/main/runs_balwalk
-init_from: null
-init_curriculum: fresh
-resume: true
+run_root: /work/main/runs_balsharp
+init_from: .gpu_starts/balance-widowx-locked
+init_curriculum: checkpoint
+resume: false
 checkpoint: null
 out: null
 eval: {}
@@ -114,7 +114,7 @@ task:
         fn: lin_vel_tracking
         k: 2.0
         params:
-          scale: 1.0
+          scale: 4.0
       heading:
         fn: heading_tracking
         k: 4.5

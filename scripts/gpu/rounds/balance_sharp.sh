@@ -3,6 +3,7 @@
 # with experiment=balance_sharp_walk (r_v's kernel exp(-4 (dV)^2), ours), curriculum carried over, no gate.
 # Tracked, so that it survives a new checkout (sessions 26-27 kept their rounds in git-ignored .gpu_s*/
 # folders, lost with the checkout): its starts are the shipped policies runs/zoo/balance-{none,widowx,widowx-locked}.
+# Session 30 ran it once from session 22's walkers and shipped its seed-0 runs; run again, it trains on from those.
 # runs/zoo and docs/ do not fit a command's 64 MiB beside .devkit/b, so copy the three starts to a git-ignored
 # folder and move those two aside before the calls (docs/training.md, Plan):
 #   mkdir -p .gpu_starts && cp -r runs/zoo/balance-{none,widowx,widowx-locked} .gpu_starts/
