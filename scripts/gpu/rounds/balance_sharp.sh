@@ -6,7 +6,7 @@
 # Session 30 ran it once from session 22's walkers and shipped its seed-0 runs; run again, it trains on from those.
 # runs/zoo and docs/ do not fit a command's 64 MiB beside .devkit/b, so copy the three starts to a git-ignored
 # folder and move those two aside before the calls (docs/training.md, Plan):
-#   mkdir -p .gpu_starts && cp -r runs/zoo/balance-{none,widowx,widowx-locked} .gpu_starts/
+#   rm -rf .gpu_starts && mkdir -p .gpu_starts && cp -r runs/zoo/balance-{none,widowx,widowx-locked} .gpu_starts/
 # On the GPU machine, after `. .devkit/b/env.sh` (carry [".devkit/b", ".gpu_starts"]):
 #   ZOO=.gpu_starts BUDGET=420 STARTUP=110 bash scripts/gpu/rounds/balance_sharp.sh   # first round, fresh machine
 #   ZOO=.gpu_starts BUDGET=420 STARTUP=50 bash scripts/gpu/rounds/balance_sharp.sh    # later rounds resume the folders
