@@ -25,19 +25,25 @@ declare -A opts=(
   [pyramidal_nofriction]="sim.cone=pyramidal $nofric" [cg]="sim.solver=cg"
   [caps10]="sim.iterations=10 sim.ls_iterations=20" [base_again]=""
 )
-# JOBS: which of them, in order (default: the four that matter; on the CPU cg and caps10 gained nothing)
-for name in ${JOBS:-base pyramidal nofriction pyramidal_nofriction base_again}; do
+# JOBS: which of them, in order (default: the three options that matter between two baselines; on the CPU cg
+# and caps10 gained nothing). Every name is checked before the first job runs.
+jobs=${JOBS:-base pyramidal nofriction pyramidal_nofriction base_again}
+for name in $jobs; do
   [ -n "${opts[$name]+x}" ] || { echo "[bench_physics_options] error: unknown job '$name' (known: ${!opts[*]})" >&2; exit 2; }
-  job "$name" ${opts[$name]}
 done
-python - "$out" "$robot" "$n" <<'PY'
+for name in $jobs; do job "$name" ${opts[$name]}; done
+# the table: this call's jobs in the order run (not older files left in OUT); a failed job has no JSON
+python - "$out" "$robot" "$n" $jobs <<'PY'
 import json, sys
 from pathlib import Path
-out, robot, n = Path(sys.argv[1]), sys.argv[2], sys.argv[3]
+out, robot, n, names = Path(sys.argv[1]), sys.argv[2], sys.argv[3], sys.argv[4:]
 print(f"{'option':22s} {'physics/s':>10s} {'env/s':>9s} {'physics in step ms':>19s} {'step ms':>8s}")
-for f in sorted(out.glob(f"physics-{robot}-{n}-*.json"), key=lambda p: p.stat().st_mtime):
+for name in names:
+    f = out / f"physics-{robot}-{n}-{name}.json"
+    if not f.is_file():
+        print(f"{name:22s} failed (see {f.with_suffix('.log')})")
+        continue
     d = json.loads(f.read_text())
-    name = f.stem.split(f"-{n}-", 1)[1]
     print(f"{name:22s} {d['physics_steps_per_s']:10.0f} {d['env_steps_per_s']:9.0f} "
           f"{d['step_breakdown_ms']['physics']:19.2f} {d['env_step_ms']:8.2f}")
 PY
