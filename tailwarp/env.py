@@ -24,7 +24,7 @@ from tensordict import TensorDict
 from tailwarp.curriculum import build_curriculum
 from tailwarp.managers import ObservationManager, RewardManager, TerminationManager
 from tailwarp.robots import build_robot
-from tailwarp.sim import BatchedSim, SimOptions
+from tailwarp.sim import BatchedSim, SimOptions, SimulationError
 from tailwarp.state import RobotState
 from tailwarp.tasks.clearance import GeomExtent
 from tailwarp.tasks.com_motion import ComMotion
@@ -135,6 +135,9 @@ class TailwarpEnv(VecEnv):
         self._iter_ep_len = torch.zeros((), device=dev)
         self._worst_bad_step = torch.zeros((), dtype=torch.long, device=dev)
         self.total_bad_worlds = 0
+        # NaN/inf seen in each observation group this iteration: rsl_rl's check_for_nan without its host
+        # reads at every step (read back with the other logs, once per iteration)
+        self._iter_nonfinite_obs = torch.zeros(len(self.observations.groups), dtype=torch.bool, device=dev)
         self.keep_final_state = False  # set True to get extras["final_state"] (copies, so off in training)
         if bool(cfg.get("env_compile", False)):
             self.compile_torch_side()
@@ -199,6 +202,7 @@ class TailwarpEnv(VecEnv):
         self._accumulate_logs(reward, dones, time_outs, fired, bad)
         self._reset(dones)
         obs = self.get_observations()
+        self._iter_nonfinite_obs |= torch.stack([~torch.isfinite(v).all() for v in obs.values()])
         self._roll_history()
         extras["log"] = self._iteration_logs()
         return obs, reward, dones, extras
@@ -276,6 +280,18 @@ class TailwarpEnv(VecEnv):
         self._iter_ep_len += (self.episode_length_buf.float() * d).sum()
         self._iter_steps += 1
 
+    def _check_finite_observations(self) -> None:
+        """Raise `SimulationError` when an observation group held NaN or inf at a step of this iteration.
+        Bad worlds are reset before they are observed, so this means an observation term went wrong."""
+        flags = self._iter_nonfinite_obs.tolist()
+        self._iter_nonfinite_obs.zero_()
+        if any(flags):
+            groups = [g for g, f in zip(self.observations.groups, flags) if f]
+            raise SimulationError(f"observation group(s) {groups} held NaN or inf values at a step of this "
+                                  f"iteration in worlds the simulation did not flag as diverged: an observation "
+                                  f"term ({', '.join(n for g in groups for n, _ in self.observations.groups[g])}) "
+                                  f"produced them")
+
     def _iteration_logs(self) -> dict:
         """Empty except on the last step of a PPO iteration, where it holds that iteration's means.
 
@@ -286,6 +302,7 @@ class TailwarpEnv(VecEnv):
         worst = int(self._worst_bad_step.item())
         self._worst_bad_step.zero_()
         self.sim.check_bad_count(worst)
+        self._check_finite_observations()
         mean_reward = (self._iter_reward / (self._iter_steps * self.num_envs)).item()
         ended, timeouts = self._iter_done.item(), self._iter_timeouts.item()
         pushes = self.events.take_started_count() if self.events is not None else 0

@@ -165,6 +165,27 @@ def test_too_many_bad_worlds_is_a_clear_error(env):
     env.reset_all()
 
 
+def test_nan_from_an_observation_term_is_a_clear_error_at_the_iteration_end(env):
+    """The env's own check (rsl_rl's check_for_nan without its host reads at every step): a term that
+    returns NaN in a world the simulation did not flag raises, naming the group, once per iteration."""
+    group = env.observations.groups["policy"]
+    name, fn = group[0]
+
+    def nan_in_world_1(e, _fn=fn):
+        out = _fn(e).clone()
+        out[1, 0] = float("nan")
+        return out
+    group[0] = (name, nan_in_world_1)
+    try:
+        with pytest.raises(SimulationError, match=r"\['policy'\].*" + name):
+            for _ in range(env.num_steps_per_env):
+                env.step(torch.zeros(4, env.num_actions))
+    finally:
+        group[0] = (name, fn)
+    env.reset_all()
+    _one_iteration_of_logs(env)  # and the next iteration runs clean
+
+
 def test_pd_law_and_torque_clipping(env):
     """τ = clip(Kp (q_des − q) − Kd q̇, ±τ_max), computed by MuJoCo's position actuators.
 

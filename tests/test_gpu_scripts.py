@@ -252,6 +252,23 @@ def test_balance_sharp_round_starts_five_runs_from_the_shipped_policies(tmp_path
     assert not (tmp_path / "calls2.txt").exists()
 
 
+def _bench_stub_env(tmp_path):
+    """An environment for scripts/gpu/bench_physics_options.sh whose `python -m` records its command line
+    and writes a bench result (physics/s = 1000 × the call's number), without a simulator."""
+    stub = tmp_path / "bin"
+    stub.mkdir()
+    (stub / "python").write_text(
+        '#!/usr/bin/env bash\nif [ "$1" = "-m" ]; then echo "$@" >> "$STUB_LOG"; out=""\n'
+        'for a in "$@"; do case $a in out=*) out=${a#out=};; esac; done\n'
+        'n=$(wc -l < "$STUB_LOG")\n'
+        'echo "{\\"physics_steps_per_s\\": $((n * 1000)), \\"env_steps_per_s\\": 10, \\"env_step_ms\\": 2.0,'
+        ' \\"step_breakdown_ms\\": {\\"physics\\": 1.5}, \\"train_steps_per_s\\": $((n * 100)),'
+        ' \\"train_iteration_s\\": {\\"collect_s\\": 0.3, \\"learn_s\\": 0.1}}" > "$out"; else exec ' + sys.executable + ' "$@"; fi\n')
+    (stub / "python").chmod(0o755)
+    return {**os.environ, "PATH": f"{stub}:{os.environ['PATH']}", "OUT": str(tmp_path / "out"),
+            "STUB_LOG": str(tmp_path / "calls.txt"), "DEVICE": "cpu", "NUM_ENVS": "8"}
+
+
 def test_bench_physics_options_benches_each_option_on_a_model_that_has_it(tmp_path, compose_cfg):
     # scripts/gpu/bench_physics_options.sh: one `mode=bench` per physics option; `python` is stubbed to record
     # its command line and write a result, so the table it prints is checked without a simulator. Each job's
@@ -261,18 +278,7 @@ def test_bench_physics_options_benches_each_option_on_a_model_that_has_it(tmp_pa
     import tailwarp.config as tc
     from tailwarp.robots import build_robot
 
-    stub = tmp_path / "bin"
-    stub.mkdir()
-    (stub / "python").write_text(
-        '#!/usr/bin/env bash\nif [ "$1" = "-m" ]; then echo "$@" >> "$STUB_LOG"; out=""\n'
-        'for a in "$@"; do case $a in out=*) out=${a#out=};; esac; done\n'
-        'n=$(wc -l < "$STUB_LOG")\n'
-        'echo "{\\"physics_steps_per_s\\": $((n * 1000)), \\"env_steps_per_s\\": 10, \\"env_step_ms\\": 2.0,'
-        ' \\"step_breakdown_ms\\": {\\"physics\\": 1.5}}" > "$out"; else exec ' + sys.executable + ' "$@"; fi\n')
-    (stub / "python").chmod(0o755)
-    env = {**os.environ, "PATH": f"{stub}:{os.environ['PATH']}", "OUT": str(tmp_path / "out"),
-           "STUB_LOG": str(tmp_path / "calls.txt"), "DEVICE": "cpu", "NUM_ENVS": "8",
-           "JOBS": "base pyramidal nofriction pyramidal_nofriction cg caps10 base_again"}
+    env = {**_bench_stub_env(tmp_path), "JOBS": "base pyramidal nofriction pyramidal_nofriction cg caps10 base_again"}
     res = subprocess.run(["bash", str(REPO / "scripts/gpu/bench_physics_options.sh")], cwd=REPO, env=env,
                          capture_output=True, text=True)
     assert res.returncode == 0, res.stderr
@@ -296,3 +302,25 @@ def test_bench_physics_options_benches_each_option_on_a_model_that_has_it(tmp_pa
                          env={**env, "JOBS": "pyramidl", "STUB_LOG": str(tmp_path / "calls2.txt")},
                          capture_output=True, text=True)
     assert res.returncode == 2 and "unknown job 'pyramidl'" in res.stderr and not (tmp_path / "calls2.txt").exists()
+
+
+def test_bench_physics_options_times_the_training_options(tmp_path, compose_cfg):
+    # the jobs that change the training side (check_for_nan, SyncFreePPO) compose, validate and set what
+    # they name; the table gains the training columns
+    import tailwarp.config as tc
+
+    jobs = "base nonan syncfree syncfree_nonan base_again"
+    env = {**_bench_stub_env(tmp_path), "JOBS": jobs, "TRAIN_ITERS": "10", "TRAIN_LOGGER": "tailwarp"}
+    res = subprocess.run(["bash", str(REPO / "scripts/gpu/bench_physics_options.sh")], cwd=REPO, env=env,
+                         capture_output=True, text=True)
+    assert res.returncode == 0, res.stderr
+    table = res.stdout.splitlines()[-5:]
+    assert [row.split()[0] for row in table] == jobs.split()
+    assert [row.split()[5] for row in table] == ["100", "200", "300", "400", "500"]  # train/s column
+    for call, name in zip((tmp_path / "calls.txt").read_text().splitlines(), jobs.split()):
+        args = call.split()[2:]
+        assert "bench.train_iterations=10" in args and "bench.train_logger=tailwarp" in args
+        cfg = compose_cfg(*[a for a in args if not a.startswith(("out=", "device="))])
+        tc.validate_config(cfg)
+        assert cfg.agent.check_for_nan == ("nonan" not in name)
+        assert (cfg.agent.algorithm.class_name == "tailwarp.ppo:SyncFreePPO") == ("syncfree" in name)

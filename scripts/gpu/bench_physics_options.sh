@@ -5,6 +5,11 @@
 # Newton caps 10 / 20. The shipped policies trained with the defaults (conf/sim/default.yaml); this
 # measures speed only, not whether a policy behaves the same (docs/robots.md says what the defaults buy).
 # The baseline runs first and last, so drift of the card between jobs shows.
+# Three jobs change the training side instead (set TRAIN_ITERS > 0 to time it; TRAIN_LOGGER=tailwarp as in
+# `mode=train`): `nonan` turns off rsl_rl's check_for_nan (four host reads per env step; the env checks its
+# observations itself once per iteration), `syncfree` runs tailwarp.ppo:SyncFreePPO (rsl_rl's update without
+# its 80 host reads), `syncfree_nonan` both. For example:
+#   JOBS="base nonan syncfree syncfree_nonan base_again" TRAIN_ITERS=10 TRAIN_LOGGER=tailwarp ENV_COMPILE=true ...
 # Usage (GPU machine, after `. .devkit/b/env.sh`):  OUT=$OUT ROBOT=widowx NUM_ENVS=4096 bash scripts/gpu/bench_physics_options.sh
 # On this machine's CPU (a hint only; CPU cost is per-world work, the GPU's launch count):
 #   DEVICE=cpu NUM_ENVS=256 STEPS=50 OUT=/tmp/pb bash scripts/gpu/bench_physics_options.sh
@@ -17,13 +22,15 @@ job() {
   local name=$1; shift
   echo "[bench_physics_options] $name: $*"
   python -m tailwarp mode=bench task="$task" robot="$robot" device="$dev" num_envs="$n" bench.steps="$steps" \
-    bench.train_iterations="${TRAIN_ITERS:-0}" env_compile="${ENV_COMPILE:-false}" out="$out/physics-$robot-$n-$name.json" "$@" \
+    bench.train_iterations="${TRAIN_ITERS:-0}" bench.train_logger="${TRAIN_LOGGER:-none}" env_compile="${ENV_COMPILE:-false}" out="$out/physics-$robot-$n-$name.json" "$@" \
     > "$out/physics-$robot-$n-$name.log" 2>&1 || echo "[bench_physics_options] $name failed (see its .log)"
 }
 declare -A opts=(
   [base]="" [pyramidal]="sim.cone=pyramidal" [nofriction]="$nofric"
   [pyramidal_nofriction]="sim.cone=pyramidal $nofric" [cg]="sim.solver=cg"
   [caps10]="sim.iterations=10 sim.ls_iterations=20" [base_again]=""
+  [nonan]="agent.check_for_nan=false" [syncfree]="agent.algorithm.class_name=tailwarp.ppo:SyncFreePPO"
+  [syncfree_nonan]="agent.check_for_nan=false agent.algorithm.class_name=tailwarp.ppo:SyncFreePPO"
 )
 # JOBS: which of them, in order (default: the three options that matter between two baselines; on the CPU cg
 # and caps10 gained nothing). Every name is checked before the first job runs.
@@ -37,7 +44,8 @@ python - "$out" "$robot" "$n" $jobs <<'PY'
 import json, sys
 from pathlib import Path
 out, robot, n, names = Path(sys.argv[1]), sys.argv[2], sys.argv[3], sys.argv[4:]
-print(f"{'option':22s} {'physics/s':>10s} {'env/s':>9s} {'physics in step ms':>19s} {'step ms':>8s}")
+print(f"{'option':22s} {'physics/s':>10s} {'env/s':>9s} {'physics in step ms':>19s} {'step ms':>8s} "
+      f"{'train/s':>9s} {'collect s':>9s} {'learn s':>8s}")
 for name in names:
     f = out / f"physics-{robot}-{n}-{name}.json"
     if not f.is_file():
@@ -45,5 +53,8 @@ for name in names:
         continue
     d = json.loads(f.read_text())
     print(f"{name:22s} {d['physics_steps_per_s']:10.0f} {d['env_steps_per_s']:9.0f} "
-          f"{d['step_breakdown_ms']['physics']:19.2f} {d['env_step_ms']:8.2f}")
+          f"{d['step_breakdown_ms']['physics']:19.2f} {d['env_step_ms']:8.2f}", end="")
+    split = d.get("train_iteration_s") or {}
+    print(f" {d['train_steps_per_s']:9.0f} {split.get('collect_s', float('nan')):9.3f} {split.get('learn_s', float('nan')):8.3f}"
+          if d.get("train_steps_per_s") else "")
 PY

@@ -1,0 +1,176 @@
+"""tailwarp.ppo.SyncFreePPO: rsl_rl's PPO update, the same numbers, without host reads in its loop."""
+
+from __future__ import annotations
+
+import copy
+
+import pytest
+import torch
+from rsl_rl.algorithms import PPO
+from rsl_rl.models import MLPModel
+from rsl_rl.storage import RolloutStorage
+from tensordict import TensorDict
+
+from tailwarp.ppo import SyncFreePPO, _adapted_lr
+
+N, T, OBS, ACT = 64, 8, 7, 3
+
+
+def _obs(gen: torch.Generator) -> TensorDict:
+    return TensorDict({"policy": torch.randn(N, OBS, generator=gen), "critic": torch.randn(N, OBS + 2, generator=gen)},
+                      batch_size=[N])
+
+
+def _build(cls, **alg_kwargs):
+    torch.manual_seed(0)
+    obs = _obs(torch.Generator().manual_seed(1))
+    groups = {"actor": ["policy"], "critic": ["critic"]}
+    dist = {"class_name": "GaussianDistribution", "init_std": 1.0, "std_type": "scalar"}
+    actor = MLPModel(obs, groups, "actor", ACT, hidden_dims=[32, 16], activation="elu", obs_normalization=True,
+                     distribution_cfg=dist)
+    critic = MLPModel(obs, groups, "critic", 1, hidden_dims=[32, 16], activation="elu", obs_normalization=True)
+    storage = RolloutStorage("rl", N, T, obs, [ACT], "cpu")
+    return cls(actor, critic, storage, device="cpu", **alg_kwargs)
+
+
+def _rollout_and_update(alg, seed: int) -> dict:
+    """One rollout of random env data (the same for every algorithm given the seed), then update()."""
+    gen = torch.Generator().manual_seed(seed)
+    torch.manual_seed(seed)
+    obs = _obs(gen)
+    with torch.inference_mode():
+        for _ in range(T):
+            alg.act(obs)
+            obs = _obs(gen)
+            rewards = torch.randn(N, generator=gen)
+            dones = (torch.rand(N, generator=gen) < 0.1).float()
+            alg.process_env_step(obs, rewards, dones, {"time_outs": (torch.rand(N, generator=gen) < 0.05).float()})
+        alg.compute_returns(obs)
+    return alg.update()
+
+
+def _params(alg) -> list[torch.Tensor]:
+    return [p.detach().clone() for p in list(alg.actor.parameters()) + list(alg.critic.parameters())]
+
+
+@pytest.mark.parametrize("desired_kl,schedule", [(0.01, "adaptive"), (1e-6, "adaptive"), (10.0, "adaptive"),
+                                                 (0.01, "fixed")])
+def test_the_update_gives_rsl_rls_numbers(desired_kl, schedule):
+    kw = {"desired_kl": desired_kl, "schedule": schedule}
+    stock, fast = _build(PPO, **kw), _build(SyncFreePPO, **kw)
+    assert fast.fast_update
+    for p, q in zip(_params(stock), _params(fast)):
+        assert torch.equal(p, q)
+    for it in range(3):
+        losses_stock = _rollout_and_update(stock, seed=10 + it)
+        losses_fast = _rollout_and_update(fast, seed=10 + it)
+        assert losses_fast.keys() == losses_stock.keys()
+        for k in losses_stock:
+            assert losses_fast[k] == pytest.approx(losses_stock[k], rel=1e-4, abs=1e-6), k
+        assert fast.learning_rate == pytest.approx(stock.learning_rate, rel=1e-5)
+        for p, q in zip(_params(stock), _params(fast)):
+            torch.testing.assert_close(q, p, rtol=1e-4, atol=1e-5)
+    # the cases moved the learning rate down, up and not at all
+    if schedule == "fixed":
+        assert stock.learning_rate == 1e-3 and fast.learning_rate == pytest.approx(1e-3)  # float32 on the device
+    elif desired_kl == 1e-6:
+        assert stock.learning_rate < 1e-3
+    elif desired_kl == 10.0:
+        assert stock.learning_rate > 1e-3
+
+
+def test_the_update_reads_the_device_once(monkeypatch):
+    """rsl_rl's update reads back 4 values per mini-batch; SyncFreePPO's one list after the loop."""
+    reads = {"n": 0}
+    for name in ("item", "tolist", "__bool__", "__float__"):
+        original = getattr(torch.Tensor, name)
+
+        def counted(self, *a, _original=original, **k):
+            reads["n"] += 1
+            return _original(self, *a, **k)
+        monkeypatch.setattr(torch.Tensor, name, counted)
+    counts = {}
+    for cls in (PPO, SyncFreePPO):
+        alg = _build(cls)
+        _rollout_and_update(alg, seed=3)  # a first update, so that the KL is non-zero
+        gen = torch.Generator().manual_seed(4)
+        obs = _obs(gen)
+        with torch.inference_mode():
+            for _ in range(T):
+                alg.act(obs)
+                alg.process_env_step(obs, torch.randn(N, generator=gen), torch.zeros(N), {})
+            alg.compute_returns(obs)
+        reads["n"] = 0
+        alg.update()
+        counts[cls.__name__] = reads["n"]
+    mini_batches = 5 * 4
+    assert counts["PPO"] >= 4 * mini_batches
+    assert counts["SyncFreePPO"] == 1
+
+
+def test_adapted_lr_is_rsl_rls_rule():
+    lr = torch.tensor(1e-3)
+    assert _adapted_lr(lr, torch.tensor(0.03), 0.01).item() == pytest.approx(1e-3 / 1.5)
+    assert _adapted_lr(lr, torch.tensor(0.001), 0.01).item() == pytest.approx(1.5e-3)
+    assert _adapted_lr(lr, torch.tensor(0.0), 0.01).item() == pytest.approx(1e-3)  # zero KL: unchanged
+    assert _adapted_lr(lr, torch.tensor(0.01), 0.01).item() == pytest.approx(1e-3)
+    assert _adapted_lr(torch.tensor(1.2e-5), torch.tensor(1.0), 0.01).item() == pytest.approx(1e-5)
+    assert _adapted_lr(torch.tensor(9e-3), torch.tensor(1e-5), 0.01).item() == pytest.approx(1e-2)
+
+
+@pytest.mark.parametrize("src,dst", [(SyncFreePPO, PPO), (PPO, SyncFreePPO), (SyncFreePPO, SyncFreePPO)])
+def test_checkpoints_are_interchangeable_with_rsl_rls_ppo(src, dst):
+    a = _build(src, desired_kl=1e-6)
+    _rollout_and_update(a, seed=5)
+    saved = copy.deepcopy(a.save())
+    assert all(isinstance(g["lr"], float) for g in saved["optimizer_state_dict"]["param_groups"])
+    b, ref = _build(dst, desired_kl=1e-6), _build(PPO, desired_kl=1e-6)
+    b.load(copy.deepcopy(saved), None, strict=True)
+    ref.load(copy.deepcopy(saved), None, strict=True)
+    assert b.learning_rate == pytest.approx(a.learning_rate)
+    # training goes on from the checkpoint as rsl_rl's PPO would
+    assert _rollout_and_update(b, seed=6)["value"] == pytest.approx(_rollout_and_update(ref, seed=6)["value"], rel=1e-4)
+    for p, q in zip(_params(ref), _params(b)):
+        torch.testing.assert_close(q, p, rtol=1e-4, atol=1e-5)
+
+
+def test_other_optimizers_and_extensions_run_rsl_rls_update():
+    alg = _build(SyncFreePPO, optimizer="sgd")
+    assert not alg.fast_update
+    assert set(_rollout_and_update(alg, seed=7)) == {"value", "surrogate", "entropy"}
+    assert isinstance(alg.learning_rate, float)
+
+
+def test_training_runs_with_it_and_resumes_across_the_two(tmp_path):
+    """`agent.algorithm.class_name=tailwarp.ppo:SyncFreePPO` trains through tailwarp's runner; its run
+    resumes with rsl_rl's PPO and back (the checkpoints are interchangeable)."""
+    import json
+
+    from conftest import compose
+
+    import dummy_env
+    from tailwarp.runner import train
+
+    tiny = ["debug=tiny", "agent.num_steps_per_env=8", "agent.save_interval=2", "num_envs=8",
+            "agent.actor.hidden_dims=[32,32]", "agent.critic.hidden_dims=[32,32]", f"run_root={tmp_path}"]
+    fast = "agent.algorithm.class_name=tailwarp.ppo:SyncFreePPO"
+    run = train(compose(*tiny, fast, "max_iterations=2"), env_factory=dummy_env.make_env)
+    train(compose(*tiny, f"resume={run}", "agent.algorithm.class_name=PPO", "max_iterations=3"),
+          env_factory=dummy_env.make_env)
+    train(compose(*tiny, f"resume={run}", fast, "max_iterations=4"), env_factory=dummy_env.make_env)
+    m = json.loads((run / "manifest.json").read_text())
+    assert m["iterations_done"] == 4 and m["finished"]
+
+
+def test_its_config_validates_against_rsl_rls_signature(compose_cfg):
+    import inspect
+
+    from tailwarp.config import ConfigError, validate_config
+
+    assert inspect.signature(SyncFreePPO.__init__) == inspect.signature(PPO.__init__)
+    validate_config(compose_cfg("agent.algorithm.class_name=tailwarp.ppo:SyncFreePPO"))
+    with pytest.raises(ConfigError, match="learning_rat.*learning_rate"):
+        validate_config(compose_cfg("agent.algorithm.class_name=tailwarp.ppo:SyncFreePPO",
+                                    "+agent.algorithm.learning_rat=1e-3"))
+    with pytest.raises(ConfigError, match="agent.algorithm.class_name: cannot resolve 'tailwarp.ppo:SyncFrePPO'"):
+        validate_config(compose_cfg("agent.algorithm.class_name=tailwarp.ppo:SyncFrePPO"))
