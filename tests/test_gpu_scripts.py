@@ -250,6 +250,19 @@ def test_balance_sharp_round_starts_five_runs_from_the_shipped_policies(tmp_path
                          env={**env, "ZOO": str(tmp_path / "nozoo")}, capture_output=True, text=True)
     assert res.returncode == 2 and "no shipped policy" in res.stderr and "balance-none" in res.stderr
     assert not (tmp_path / "calls2.txt").exists()
+    # EXTRA adds overrides to every job
+    env["STUB_LOG"] = str(tmp_path / "calls3.txt")
+    extra = "agent.algorithm.class_name=tailwarp.ppo.SyncFreePPO,agent.check_for_nan=false"
+    res = subprocess.run(["bash", str(REPO / "scripts/gpu/rounds/balance_sharp.sh")], cwd=REPO,
+                         env={**env, "EXTRA": extra}, capture_output=True, text=True)
+    assert res.returncode == 0, res.stderr
+    calls = (tmp_path / "calls3.txt").read_text().splitlines()
+    assert len(calls) == 5
+    for call in calls:
+        args = call.split()[call.split().index("tailwarp") + 1:]
+        assert set(extra.split(",")) <= set(args)
+        keep = [a for a in args if not a.startswith(("run_root=", "time_deadline_unix=", "resume=", "device="))]
+        tc.validate_config(compose_cfg(*keep))
 
 
 def _bench_stub_env(tmp_path):

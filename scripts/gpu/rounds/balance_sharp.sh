@@ -13,10 +13,12 @@
 # Seed 1 starts from seed 0's shipped policy (seed 1's were never shipped): a second draw of the training's
 # noise from the same start. Run roots runs_balsharp (seed 0) and runs_balsharp_b (seed 1), git-ignored.
 # ZOO: the folder of starts (default runs/zoo; any made by scripts/make_zoo.py --zoo DIR); NUM_ENVS as train_round.sh.
+# EXTRA: more overrides for every job, comma-separated (e.g. the faster update:
+#   EXTRA=agent.algorithm.class_name=tailwarp.ppo.SyncFreePPO,agent.check_for_nan=false).
 set -eu
 here=$(cd "$(dirname "${BASH_SOURCE[0]}")" && pwd)
 Z=${ZOO:-runs/zoo}
-B="experiment=balance_sharp_walk,spread_episode_starts=true,env_compile=true,init_curriculum=checkpoint"
+B="experiment=balance_sharp_walk,spread_episode_starts=true,env_compile=true,init_curriculum=checkpoint${EXTRA:+,$EXTRA}"
 for start in balance-none balance-widowx balance-widowx-locked; do
   [ -f "$Z/$start/manifest.json" ] || { echo "[balance_sharp] error: no shipped policy $Z/$start (manifest.json missing); run from the project root or set ZOO=" >&2; exit 2; }
 done
