@@ -6,7 +6,7 @@ obs_groups:                  # which env observation groups each network sees (c
   actor: [policy]            # the policy sees the noisy proprioception + command
   critic: [critic]           # the critic sees its own group (noise-free)
 algorithm:
-  class_name: PPO            # rsl_rl.algorithms.PPO
+  class_name: PPO            # rsl_rl.algorithms.PPO; tailwarp.ppo.SyncFreePPO: the same update without its 80 host reads (same numbers)
   num_learning_epochs: 5     # passes over each rollout
   num_mini_batches: 4        # mini-batches per pass (batch = num_envs * num_steps_per_env / 4)
   clip_param: 0.2            # PPO ratio clip epsilon
@@ -45,5 +45,5 @@ critic:
   distribution_cfg: null     # the critic outputs a value, no distribution
 logger: tensorboard          # TensorBoard event files in the run folder; or {class_name: WandbLogWriter, project_name: ...}
 run_name: null               # free-form label recorded by the logger
-check_for_nan: true          # rsl_rl raises if the env returns NaN observations/rewards
+check_for_nan: true          # rsl_rl raises if the env returns NaN (4 host reads per env step); the env also checks its observations itself once per iteration
 torch_compile_mode: null     # null (eager) | default | max-autotune-no-cudagraphs
