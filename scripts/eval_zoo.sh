@@ -48,6 +48,11 @@ commands=(
   # longer, milder pushes (the paper gives no pulse length; ours is 0.1 s): the same impulses over 0.3 and 0.5 s
   "$E task=balance checkpoint=[$Z/balance-none,$Z/balance-widowx,$Z/balance-widowx-locked] task.events.impulse.duration_s=0.3 out=$C/balance_walking_pulse_0.3s"
   "$E task=balance checkpoint=[$Z/balance-none,$Z/balance-widowx,$Z/balance-widowx-locked] task.events.impulse.duration_s=0.5 out=$C/balance_walking_pulse_0.5s"
+  # and both under two more draws of the start-state noise (session 31: over them the moving arm leads)
+  "$E task=balance checkpoint=[$Z/balance-none,$Z/balance-widowx,$Z/balance-widowx-locked] task.events.impulse.duration_s=0.3 seed=1 out=$C/balance_walking_pulse_0.3s_seed1"
+  "$E task=balance checkpoint=[$Z/balance-none,$Z/balance-widowx,$Z/balance-widowx-locked] task.events.impulse.duration_s=0.3 seed=2 out=$C/balance_walking_pulse_0.3s_seed2"
+  "$E task=balance checkpoint=[$Z/balance-none,$Z/balance-widowx,$Z/balance-widowx-locked] task.events.impulse.duration_s=0.5 seed=1 out=$C/balance_walking_pulse_0.5s_seed1"
+  "$E task=balance checkpoint=[$Z/balance-none,$Z/balance-widowx,$Z/balance-widowx-locked] task.events.impulse.duration_s=0.5 seed=2 out=$C/balance_walking_pulse_0.5s_seed2"
   "$E task=turn stage=2 checkpoint=[$Z/turn-none,$Z/turn-widowx] out=$C/turn"
   "$E task=turn stage=2 checkpoint=[$Z/turn-none,$Z/turn-widowx,$Z/turn-widowx-locked] +eval.turn.repeats=8 +eval.turn.speeds_mps=[2.5,3.0,3.5,4.5] out=$C/turn_repeats"
   "$E task=turn stage=2 checkpoint=[$Z/turn-none,$Z/turn-widowx] +eval.turn.repeats=8 +eval.turn.speeds_mps=$T2 +eval.turn.turn_angle_deg=45 out=$C/turn_45deg"

@@ -6,7 +6,9 @@ Bar panels, one bar per robot, ours beside the paper's where the paper gives a n
 - aerial: max rotation toward upright in 0–0.5 s (`compare/aerial`), and landings;
 - balance: survival over the impulse grid, with mean and with sampled actions (`compare/balance`,
   `compare/balance_sample`: the `balance-<robot>-standing` policies, which stand still), and of the policies that walk
-  through the pushes (`compare/balance_walking`, the default `balance-<robot>` ones since session 22);
+  through the pushes (`compare/balance_walking`, the default `balance-<robot>` ones since session 22), their mean
+  over three draws of start noise, and that mean with the same impulses as 0.5 s pulses
+  (`compare/balance_walking_pulse_0.5s{,_seed1,_seed2}`; the paper gives no pulse length, we train at 0.1 s);
 - turn: the median push-out with each turn's command time drawn over the gait (`compare/turn_64_spread`,
   64 turns per speed, `eval.turn.command_spread_s` 0.4: at a fixed time all of a policy's turns start
   at one phase of its gait, and the phase alone moves the push-out by up to 0.5 m at 4.5 m/s, session
@@ -74,6 +76,8 @@ def panels(compare: Path) -> list[dict]:
     walking = load(compare, "balance_walking")
     # the walking grid under more draws of start noise (eval seed 1, 2; session 29): their mean beside seed 0's bar
     draws = [walking, load(compare, "balance_walking_seed1"), load(compare, "balance_walking_seed2")]
+    # the same impulses over 0.5 s pulses, three draws (session 31)
+    long_pulses = [load(compare, f"balance_walking_pulse_0.5s{s}") for s in ("", "_seed1", "_seed2")]
     if mean or walking:
         bars = []
         for r in [r for r in ROBOTS if r in mean or r in walking]:
@@ -85,6 +89,9 @@ def panels(compare: Path) -> list[dict]:
                 bars.append((r, "ours, walking", 100 * walking[r]["survival_rate"]))
             if all(r in d for d in draws):
                 bars.append((r, "ours, walking, mean of 3 draws", 100 * sum(d[r]["survival_rate"] for d in draws) / 3))
+            if all(r in d for d in long_pulses):
+                bars.append((r, "ours, walking, 0.5 s pulses, mean of 3 draws",
+                             100 * sum(d[r]["survival_rate"] for d in long_pulses) / 3))
             bars += _paper(r, "paper", PAPER["balance"]["survival_rate"], 100)
         out.append({"title": "balance: survival over the impulse grid", "ylabel": "%", "bars": bars})
     spread = load(compare, "turn_64_spread")

@@ -33,6 +33,9 @@ def test_bars_are_the_shipped_metrics_and_the_papers(tmp_path):
     rates = [json.loads((COMPARE / d / "widowx" / "metrics.json").read_text())["survival_rate"]
              for d in ("balance_walking", "balance_walking_seed1", "balance_walking_seed2")]
     assert bal[("widowx", "ours, walking, mean of 3 draws")] == pytest.approx(100 * sum(rates) / 3)
+    rates = [json.loads((COMPARE / d / "widowx" / "metrics.json").read_text())["survival_rate"]
+             for d in ("balance_walking_pulse_0.5s", "balance_walking_pulse_0.5s_seed1", "balance_walking_pulse_0.5s_seed2")]
+    assert bal[("widowx", "ours, walking, 0.5 s pulses, mean of 3 draws")] == pytest.approx(100 * sum(rates) / 3)
     assert len(set(rates)) > 1  # three draws, not one evaluation three times
     turn = json.loads((COMPARE / "turn_repeats" / "none" / "metrics.json").read_text())
     spread = json.loads((COMPARE / "turn_64_spread" / "widowx" / "metrics.json").read_text())

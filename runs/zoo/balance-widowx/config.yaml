@@ -2,8 +2,8 @@ mode: train
 device: cuda
 num_envs: 4096
 max_iterations: 3000
-time_budget_s: 400.0
-time_deadline_unix: 1797367643.0
+time_budget_s: 360.0
+time_deadline_unix: 1797375772.0
 env_compile: true
 arm_std_max: null
 spread_episode_starts: true
