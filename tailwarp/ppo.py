@@ -12,6 +12,10 @@ arithmetic without them:
   ``torch.where`` on it, mini-batch by mini-batch as in rsl_rl;
 - the losses are summed on the device and read once, after the last mini-batch.
 
+Measured (session 31, NVIDIA H200, WidowX balance, 4096 worlds; docs/results/ppo-host-reads-session31/): no
+faster than rsl_rl's update, which takes 6–8 ms per mini-batch either way; the reads do not bound it. It stays
+an option, not the default.
+
 Its numbers equal rsl_rl's up to float rounding (fused against foreach Adam; ``tests/test_ppo.py``).
 Checkpoints are interchangeable with rsl_rl's PPO: the optimizer state is saved with a float learning rate
 and rsl_rl's optimizer flags. Where the fast path does not apply (RND, symmetry, recurrent models,
@@ -37,14 +41,14 @@ class SyncFreePPO(PPO):
 
     def __init__(self, actor, critic, storage, *args, optimizer: str = "adam", **kwargs) -> None:
         super().__init__(actor, critic, storage, *args, optimizer=optimizer, **kwargs)
-        self._optimizer_name = optimizer.lower()
+        name = optimizer.lower()
         self.fast_update = (self.rnd is None and self.symmetry is None and not self.is_multi_gpu
                             and not (self.actor.is_recurrent or self.critic.is_recurrent)
-                            and self._optimizer_name in _FUSED_OPTIMIZERS)
+                            and name in _FUSED_OPTIMIZERS)
         if self.fast_update:
             lr = torch.tensor(self.__dict__.pop("_lr_value"), dtype=torch.float32, device=self.device)
             self.__dict__["_lr_tensor"] = lr
-            self.optimizer = _FUSED_OPTIMIZERS[self._optimizer_name](
+            self.optimizer = _FUSED_OPTIMIZERS[name](
                 chain(self.actor.parameters(), self.critic.parameters()), lr=lr, fused=True)
 
     # rsl_rl reads and writes ``learning_rate`` as a float (its logger once per iteration, ``load``).

@@ -6,7 +6,7 @@ obs_groups:                  # which env observation groups each network sees (c
   actor: [policy]            # the policy sees the noisy proprioception + command
   critic: [critic]           # the critic sees its own group (noise-free)
 algorithm:
-  class_name: PPO            # rsl_rl.algorithms.PPO; tailwarp.ppo.SyncFreePPO: the same update without its 80 host reads (same numbers)
+  class_name: PPO            # rsl_rl.algorithms.PPO; tailwarp.ppo.SyncFreePPO: the same update without its 80 host reads (same numbers; no faster on an H200, session 31)
   num_learning_epochs: 5     # passes over each rollout
   num_mini_batches: 4        # mini-batches per pass (batch = num_envs * num_steps_per_env / 4)
   clip_param: 0.2            # PPO ratio clip epsilon

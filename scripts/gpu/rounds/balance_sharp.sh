@@ -13,7 +13,8 @@
 # Seed 1 starts from seed 0's shipped policy (seed 1's were never shipped): a second draw of the training's
 # noise from the same start. Run roots runs_balsharp (seed 0) and runs_balsharp_b (seed 1), git-ignored.
 # ZOO: the folder of starts (default runs/zoo; any made by scripts/make_zoo.py --zoo DIR); NUM_ENVS as train_round.sh.
-# EXTRA: more overrides for every job, comma-separated (e.g. the faster update:
+# EXTRA: more overrides for every job, comma-separated (e.g. the update without host reads, no faster on the
+# H200 of session 31:
 #   EXTRA=agent.algorithm.class_name=tailwarp.ppo.SyncFreePPO,agent.check_for_nan=false).
 set -eu
 here=$(cd "$(dirname "${BASH_SOURCE[0]}")" && pwd)
