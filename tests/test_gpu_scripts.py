@@ -220,7 +220,7 @@ def test_train_round_shares_the_64_mib_trip_back_between_its_packs(tmp_path):
     assert "[round] packing 1 run folders, each pack up to 15.0 MB" in res.stdout, res.stdout
 
 
-def test_balance_sharp_round_starts_five_runs_from_the_shipped_policies(tmp_path, compose_cfg):
+def test_balance_sharp_round_starts_six_runs_from_the_shipped_policies(tmp_path, compose_cfg):
     # scripts/gpu/rounds/balance_sharp.sh is the Plan's next round, tracked so a new checkout has it: its
     # jobs must name starts that ship in runs/zoo, give each seed its own run root, and compose as configs
     import tailwarp.config as tc
@@ -230,7 +230,7 @@ def test_balance_sharp_round_starts_five_runs_from_the_shipped_policies(tmp_path
                          capture_output=True, text=True)
     assert res.returncode == 0, res.stderr
     calls = (tmp_path / "calls.txt").read_text().splitlines()
-    assert len(calls) == 5
+    assert len(calls) == 6
     seen = set()
     for call in calls:
         args = call.split()[call.split().index("tailwarp") + 1:]
@@ -243,7 +243,7 @@ def test_balance_sharp_round_starts_five_runs_from_the_shipped_policies(tmp_path
         keep = [a for a in args if not a.startswith(("run_root=", "time_deadline_unix=", "resume=", "device="))]
         tc.validate_config(compose_cfg(*keep))  # every override is a real key with a valid value
     assert seen == {("none", "false", "0"), ("widowx", "false", "0"), ("widowx", "true", "0"),
-                    ("none", "false", "1"), ("widowx", "false", "1")}
+                    ("none", "false", "1"), ("widowx", "false", "1"), ("widowx", "true", "1")}
     # without its starts the round refuses before anything runs
     env["STUB_LOG"] = str(tmp_path / "calls2.txt")
     res = subprocess.run(["bash", str(REPO / "scripts/gpu/rounds/balance_sharp.sh")], cwd=REPO,
@@ -257,7 +257,7 @@ def test_balance_sharp_round_starts_five_runs_from_the_shipped_policies(tmp_path
                          env={**env, "EXTRA": extra}, capture_output=True, text=True)
     assert res.returncode == 0, res.stderr
     calls = (tmp_path / "calls3.txt").read_text().splitlines()
-    assert len(calls) == 5
+    assert len(calls) == 6
     for call in calls:
         args = call.split()[call.split().index("tailwarp") + 1:]
         assert set(extra.split(",")) <= set(args)

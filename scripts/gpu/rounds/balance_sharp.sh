@@ -11,7 +11,8 @@
 #   ZOO=.gpu_starts BUDGET=420 STARTUP=110 bash scripts/gpu/rounds/balance_sharp.sh   # first round, fresh machine
 #   ZOO=.gpu_starts BUDGET=420 STARTUP=50 bash scripts/gpu/rounds/balance_sharp.sh    # later rounds resume the folders
 # Seed 1 starts from seed 0's shipped policy (seed 1's were never shipped): a second draw of the training's
-# noise from the same start. Run roots runs_balsharp (seed 0) and runs_balsharp_b (seed 1), git-ignored.
+# noise from the same start. Since session 32 the locked arm has a seed-1 run too (six runs; issue 7 asks for more
+# than one seed of the locked-arm controls). Run roots runs_balsharp (seed 0) and runs_balsharp_b (seed 1), git-ignored.
 # ZOO: the folder of starts (default runs/zoo; any made by scripts/make_zoo.py --zoo DIR); NUM_ENVS as train_round.sh.
 # EXTRA: more overrides for every job, comma-separated (e.g. the update without host reads, no faster on the
 # H200 of session 31:
@@ -28,4 +29,5 @@ NUM_ENVS=${NUM_ENVS:-4096} exec bash "$here/../train_round.sh" \
   "balance:widowx:1:3000:$B,run_root=runs_balsharp,seed=0,init_from=$Z/balance-widowx" \
   "balance:widowx:1:3000:$B,run_root=runs_balsharp,seed=0,robot.arm_locked=true,init_from=$Z/balance-widowx-locked" \
   "balance:none:1:3000:$B,run_root=runs_balsharp_b,seed=1,init_from=$Z/balance-none" \
-  "balance:widowx:1:3000:$B,run_root=runs_balsharp_b,seed=1,init_from=$Z/balance-widowx"
+  "balance:widowx:1:3000:$B,run_root=runs_balsharp_b,seed=1,init_from=$Z/balance-widowx" \
+  "balance:widowx:1:3000:$B,run_root=runs_balsharp_b,seed=1,robot.arm_locked=true,init_from=$Z/balance-widowx-locked"
