@@ -49,7 +49,12 @@ class SyncFreePPO(PPO):
             lr = torch.tensor(self.__dict__.pop("_lr_value"), dtype=torch.float32, device=self.device)
             self.__dict__["_lr_tensor"] = lr
             self.optimizer = _FUSED_OPTIMIZERS[name](
-                chain(self.actor.parameters(), self.critic.parameters()), lr=lr, fused=True)
+                chain(self.actor.parameters(), self.critic.parameters()), lr=lr, fused=True,
+                capturable=self._capturable())
+
+    def _capturable(self) -> bool:
+        """Whether the optimizer must be able to run inside a CUDA graph (GraphedPPO's on CUDA)."""
+        return False
 
     # rsl_rl reads and writes ``learning_rate`` as a float (its logger once per iteration, ``load``).
     @property
@@ -72,7 +77,7 @@ class SyncFreePPO(PPO):
         saved = super().save()
         if self.fast_update:
             for group in saved["optimizer_state_dict"]["param_groups"]:
-                group.update(lr=float(group["lr"]), fused=None, foreach=None)
+                group.update(lr=float(group["lr"]), fused=None, foreach=None, capturable=False)
         return saved
 
     def load(self, loaded_dict: dict, load_cfg: dict | None, strict: bool) -> bool:
@@ -80,7 +85,7 @@ class SyncFreePPO(PPO):
         if self.fast_update:  # point the loaded groups back at the device learning rate, fused
             lr = self.__dict__["_lr_tensor"]
             for group in self.optimizer.param_groups:
-                group.update(lr=lr, fused=True, foreach=None)
+                group.update(lr=lr, fused=True, foreach=None, capturable=self._capturable())
                 for p in group["params"]:
                     state = self.optimizer.state.get(p)
                     if state and "step" in state:  # fused Adam keeps its step count on the device
@@ -97,32 +102,40 @@ class SyncFreePPO(PPO):
         sums = torch.zeros(3, device=self.device)  # value, surrogate, entropy
         num_updates = 0
         for batch in self.storage.mini_batch_generator(self.num_mini_batches, self.num_learning_epochs):
-            if self.normalize_advantage_per_mini_batch:
-                with torch.no_grad():
-                    batch.advantages = (batch.advantages - batch.advantages.mean()) / (batch.advantages.std() + 1e-8)
-            with torch.amp.autocast(device_type=torch.device(self.device).type, enabled=self.use_mixed_precision,
-                                    dtype=torch.bfloat16):
-                self.actor(batch.observations, masks=batch.masks, hidden_state=batch.hidden_states[0],
-                           stochastic_output=True)
-                actions_log_prob = self.actor.get_output_log_prob(batch.actions)
-                values = self.critic(batch.observations, masks=batch.masks, hidden_state=batch.hidden_states[1])
-                distribution_params = self.actor.output_distribution_params
-                entropy = self.actor.output_entropy
-                if adaptive:
-                    with torch.inference_mode():
-                        kl_mean = torch.mean(self.actor.get_kl_divergence(batch.old_distribution_params,
-                                                                          distribution_params))
-                        lr.copy_(_adapted_lr(lr, kl_mean, self.desired_kl))
-                surrogate_loss, value_loss = self._losses(batch, actions_log_prob, values)
-                loss = surrogate_loss + self.value_loss_coef * value_loss - self.entropy_coef * entropy.mean()
-            self.optimizer.zero_grad()
-            loss.backward()
-            nn.utils.clip_grad_norm_(self.actor.parameters(), self.max_grad_norm)
-            nn.utils.clip_grad_norm_(self.critic.parameters(), self.max_grad_norm)
-            self.optimizer.step()
-            sums += torch.stack([value_loss.detach(), surrogate_loss.detach(), entropy.mean().detach()]).float()
+            self._mini_batch_step(batch, lr, adaptive, sums)
             num_updates += 1
+        return self._finish_update(sums, num_updates)
 
+    def _mini_batch_step(self, batch, lr: torch.Tensor, adaptive: bool, sums: torch.Tensor) -> None:
+        """One gradient step of rsl_rl's update on `batch`; adds the (value, surrogate, entropy) losses to
+        `sums` and adapts `lr` in place, without reading the device."""
+        if self.normalize_advantage_per_mini_batch:
+            with torch.no_grad():
+                batch.advantages = (batch.advantages - batch.advantages.mean()) / (batch.advantages.std() + 1e-8)
+        with torch.amp.autocast(device_type=torch.device(self.device).type, enabled=self.use_mixed_precision,
+                                dtype=torch.bfloat16):
+            self.actor(batch.observations, masks=batch.masks, hidden_state=batch.hidden_states[0],
+                       stochastic_output=True)
+            actions_log_prob = self.actor.get_output_log_prob(batch.actions)
+            values = self.critic(batch.observations, masks=batch.masks, hidden_state=batch.hidden_states[1])
+            distribution_params = self.actor.output_distribution_params
+            entropy = self.actor.output_entropy
+            if adaptive:
+                with torch.inference_mode():
+                    kl_mean = torch.mean(self.actor.get_kl_divergence(batch.old_distribution_params,
+                                                                      distribution_params))
+                    lr.copy_(_adapted_lr(lr, kl_mean, self.desired_kl))
+            surrogate_loss, value_loss = self._losses(batch, actions_log_prob, values)
+            loss = surrogate_loss + self.value_loss_coef * value_loss - self.entropy_coef * entropy.mean()
+        self.optimizer.zero_grad()
+        loss.backward()
+        nn.utils.clip_grad_norm_(self.actor.parameters(), self.max_grad_norm)
+        nn.utils.clip_grad_norm_(self.critic.parameters(), self.max_grad_norm)
+        self.optimizer.step()
+        sums += torch.stack([value_loss.detach(), surrogate_loss.detach(), entropy.mean().detach()]).float()
+
+    def _finish_update(self, sums: torch.Tensor, num_updates: int) -> dict[str, float]:
+        """rsl_rl's end of the update (normalisers, storage), then the one host read of the mean losses."""
         obs = self.storage.observations.flatten(0, 1)
         self.actor.update_normalization(obs)
         self.critic.update_normalization(obs)

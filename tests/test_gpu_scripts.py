@@ -322,14 +322,14 @@ def test_bench_physics_options_times_the_training_options(tmp_path, compose_cfg)
     # they name; the table gains the training columns
     import tailwarp.config as tc
 
-    jobs = "base nonan syncfree syncfree_nonan base_again"
+    jobs = "base nonan syncfree syncfree_nonan graphed graphed_nonan base_again"
     env = {**_bench_stub_env(tmp_path), "JOBS": jobs, "TRAIN_ITERS": "10", "TRAIN_LOGGER": "tailwarp"}
     res = subprocess.run(["bash", str(REPO / "scripts/gpu/bench_physics_options.sh")], cwd=REPO, env=env,
                          capture_output=True, text=True)
     assert res.returncode == 0, res.stderr
-    table = res.stdout.splitlines()[-5:]
+    table = res.stdout.splitlines()[-7:]
     assert [row.split()[0] for row in table] == jobs.split()
-    assert [row.split()[5] for row in table] == ["100", "200", "300", "400", "500"]  # train/s column
+    assert [row.split()[5] for row in table] == ["100", "200", "300", "400", "500", "600", "700"]  # train/s column
     for call, name in zip((tmp_path / "calls.txt").read_text().splitlines(), jobs.split()):
         args = call.split()[2:]
         assert "bench.train_iterations=10" in args and "bench.train_logger=tailwarp" in args
@@ -337,3 +337,4 @@ def test_bench_physics_options_times_the_training_options(tmp_path, compose_cfg)
         tc.validate_config(cfg)
         assert cfg.agent.check_for_nan == ("nonan" not in name)
         assert (cfg.agent.algorithm.class_name == "tailwarp.ppo:SyncFreePPO") == ("syncfree" in name)
+        assert (cfg.agent.algorithm.class_name == "tailwarp.ppo_graphed:GraphedPPO") == ("graphed" in name)

@@ -1,4 +1,6 @@
-"""tailwarp.ppo.SyncFreePPO: rsl_rl's PPO update, the same numbers, without host reads in its loop."""
+"""tailwarp.ppo.SyncFreePPO and tailwarp.ppo_graphed.GraphedPPO: rsl_rl's PPO update, the same numbers, without
+host reads in its loop (and, on CUDA, as one replayed graph; on the CPU GraphedPPO runs the graph's loop eagerly:
+its fixed buffers, its permutation and its pinned normaliser buffers are what is tested here)."""
 
 from __future__ import annotations
 
@@ -12,6 +14,7 @@ from rsl_rl.storage import RolloutStorage
 from tensordict import TensorDict
 
 from tailwarp.ppo import SyncFreePPO, _adapted_lr
+from tailwarp.ppo_graphed import GraphedPPO
 
 N, T, OBS, ACT = 64, 8, 7, 3
 
@@ -53,11 +56,12 @@ def _params(alg) -> list[torch.Tensor]:
     return [p.detach().clone() for p in list(alg.actor.parameters()) + list(alg.critic.parameters())]
 
 
+@pytest.mark.parametrize("cls", [SyncFreePPO, GraphedPPO])
 @pytest.mark.parametrize("desired_kl,schedule", [(0.01, "adaptive"), (1e-6, "adaptive"), (10.0, "adaptive"),
                                                  (0.01, "fixed")])
-def test_the_update_gives_rsl_rls_numbers(desired_kl, schedule):
+def test_the_update_gives_rsl_rls_numbers(desired_kl, schedule, cls):
     kw = {"desired_kl": desired_kl, "schedule": schedule}
-    stock, fast = _build(PPO, **kw), _build(SyncFreePPO, **kw)
+    stock, fast = _build(PPO, **kw), _build(cls, **kw)
     assert fast.fast_update
     for p, q in zip(_params(stock), _params(fast)):
         assert torch.equal(p, q)
@@ -90,7 +94,7 @@ def test_the_update_reads_the_device_once(monkeypatch):
             return _original(self, *a, **k)
         monkeypatch.setattr(torch.Tensor, name, counted)
     counts = {}
-    for cls in (PPO, SyncFreePPO):
+    for cls in (PPO, SyncFreePPO, GraphedPPO):
         alg = _build(cls)
         _rollout_and_update(alg, seed=3)  # a first update, so that the KL is non-zero
         gen = torch.Generator().manual_seed(4)
@@ -105,7 +109,36 @@ def test_the_update_reads_the_device_once(monkeypatch):
         counts[cls.__name__] = reads["n"]
     mini_batches = 5 * 4
     assert counts["PPO"] >= 4 * mini_batches
-    assert counts["SyncFreePPO"] == 1
+    assert counts["SyncFreePPO"] == 1 and counts["GraphedPPO"] == 1
+
+
+def test_graphed_ppo_keeps_the_tensors_a_graph_reads():
+    """A CUDA graph reads the addresses it was captured with: GraphedPPO's loop reads fixed copies of the
+    storage, and the normaliser's ``_std`` (which rsl_rl rebinds at every update) stays the same tensor,
+    holding the value rsl_rl's PPO computes."""
+    stock, graphed = _build(PPO), _build(GraphedPPO)
+    assert not graphed.graphed  # the CPU runs the loop eagerly
+    _rollout_and_update(stock, seed=20)
+    _rollout_and_update(graphed, seed=20)
+    buffers = {name: b for name, b in graphed.actor.named_buffers()}
+    fixed = {k: v for k, v in graphed._static.items() if isinstance(v, torch.Tensor)}
+    stock_std_before = stock.actor.obs_normalizer._std
+    for seed in (21, 22):
+        _rollout_and_update(stock, seed=seed)
+        _rollout_and_update(graphed, seed=seed)
+        assert stock.actor.obs_normalizer._std is not stock_std_before  # rsl_rl rebinds it...
+        for name, b in graphed.actor.named_buffers():  # ...GraphedPPO keeps every buffer's tensor
+            assert b is buffers[name], name
+        torch.testing.assert_close(graphed.actor.obs_normalizer._std, stock.actor.obs_normalizer._std)
+        torch.testing.assert_close(graphed.critic.obs_normalizer._std, stock.critic.obs_normalizer._std)
+        assert all(graphed._static[k] is v for k, v in fixed.items())
+    # the fixed copy of the storage is this rollout's, and the permutation a permutation
+    torch.testing.assert_close(graphed._static["actions"], graphed.storage.actions.flatten(0, 1))
+    assert torch.equal(graphed._static["perm"].sort().values, torch.arange(N * T))
+    # loading a checkpoint drops any graph and its pins (the optimizer's state tensors are new)
+    graphed._pinned[(0, "x")] = torch.zeros(1)
+    graphed.load(copy.deepcopy(stock.save()), None, strict=True)
+    assert graphed._graph is None and not graphed._warmed and graphed._pinned == {}
 
 
 def test_adapted_lr_is_rsl_rls_rule():
@@ -118,7 +151,8 @@ def test_adapted_lr_is_rsl_rls_rule():
     assert _adapted_lr(torch.tensor(9e-3), torch.tensor(1e-5), 0.01).item() == pytest.approx(1e-2)
 
 
-@pytest.mark.parametrize("src,dst", [(SyncFreePPO, PPO), (PPO, SyncFreePPO), (SyncFreePPO, SyncFreePPO)])
+@pytest.mark.parametrize("src,dst", [(SyncFreePPO, PPO), (PPO, SyncFreePPO), (SyncFreePPO, SyncFreePPO),
+                                     (GraphedPPO, PPO), (PPO, GraphedPPO), (GraphedPPO, SyncFreePPO)])
 def test_checkpoints_are_interchangeable_with_rsl_rls_ppo(src, dst):
     a = _build(src, desired_kl=1e-6)
     _rollout_and_update(a, seed=5)
@@ -135,10 +169,11 @@ def test_checkpoints_are_interchangeable_with_rsl_rls_ppo(src, dst):
 
 
 def test_other_optimizers_and_extensions_run_rsl_rls_update():
-    alg = _build(SyncFreePPO, optimizer="sgd")
-    assert not alg.fast_update
-    assert set(_rollout_and_update(alg, seed=7)) == {"value", "surrogate", "entropy"}
-    assert isinstance(alg.learning_rate, float)
+    for cls in (SyncFreePPO, GraphedPPO):
+        alg = _build(cls, optimizer="sgd")
+        assert not alg.fast_update
+        assert set(_rollout_and_update(alg, seed=7)) == {"value", "surrogate", "entropy"}
+        assert isinstance(alg.learning_rate, float)
 
 
 def test_training_runs_with_it_and_resumes_across_the_two(tmp_path):
@@ -158,8 +193,10 @@ def test_training_runs_with_it_and_resumes_across_the_two(tmp_path):
     train(compose(*tiny, f"resume={run}", "agent.algorithm.class_name=PPO", "max_iterations=3"),
           env_factory=dummy_env.make_env)
     train(compose(*tiny, f"resume={run}", fast, "max_iterations=4"), env_factory=dummy_env.make_env)
+    graphed = "agent.algorithm.class_name=tailwarp.ppo_graphed:GraphedPPO"
+    train(compose(*tiny, f"resume={run}", graphed, "max_iterations=6"), env_factory=dummy_env.make_env)
     m = json.loads((run / "manifest.json").read_text())
-    assert m["iterations_done"] == 4 and m["finished"]
+    assert m["iterations_done"] == 6 and m["finished"]
 
 
 def test_its_config_validates_against_rsl_rls_signature(compose_cfg):
@@ -168,7 +205,9 @@ def test_its_config_validates_against_rsl_rls_signature(compose_cfg):
     from tailwarp.config import ConfigError, validate_config
 
     assert inspect.signature(SyncFreePPO.__init__) == inspect.signature(PPO.__init__)
+    assert inspect.signature(GraphedPPO.__init__) == inspect.signature(PPO.__init__)
     validate_config(compose_cfg("agent.algorithm.class_name=tailwarp.ppo:SyncFreePPO"))
+    validate_config(compose_cfg("agent.algorithm.class_name=tailwarp.ppo_graphed:GraphedPPO"))
     with pytest.raises(ConfigError, match="learning_rat.*learning_rate"):
         validate_config(compose_cfg("agent.algorithm.class_name=tailwarp.ppo:SyncFreePPO",
                                     "+agent.algorithm.learning_rat=1e-3"))

@@ -8,7 +8,8 @@
 # Three jobs change the training side instead (set TRAIN_ITERS > 0 to time it; TRAIN_LOGGER=tailwarp as in
 # `mode=train`): `nonan` turns off rsl_rl's check_for_nan (four host reads per env step; the env checks its
 # observations itself once per iteration), `syncfree` runs tailwarp.ppo:SyncFreePPO (rsl_rl's update without
-# its 80 host reads), `syncfree_nonan` both. For example:
+# its 80 host reads), `syncfree_nonan` both; `graphed` runs tailwarp.ppo_graphed:GraphedPPO (that update replayed
+# as one CUDA graph), `graphed_nonan` with check_for_nan off too. For example:
 #   JOBS="base nonan syncfree syncfree_nonan base_again" TRAIN_ITERS=10 TRAIN_LOGGER=tailwarp ENV_COMPILE=true ...
 # Usage (GPU machine, after `. .devkit/b/env.sh`):  OUT=$OUT ROBOT=widowx NUM_ENVS=4096 bash scripts/gpu/bench_physics_options.sh
 # On this machine's CPU (a hint only; CPU cost is per-world work, the GPU's launch count):
@@ -31,6 +32,8 @@ declare -A opts=(
   [caps10]="sim.iterations=10 sim.ls_iterations=20" [base_again]=""
   [nonan]="agent.check_for_nan=false" [syncfree]="agent.algorithm.class_name=tailwarp.ppo:SyncFreePPO"
   [syncfree_nonan]="agent.check_for_nan=false agent.algorithm.class_name=tailwarp.ppo:SyncFreePPO"
+  [graphed]="agent.algorithm.class_name=tailwarp.ppo_graphed:GraphedPPO"
+  [graphed_nonan]="agent.check_for_nan=false agent.algorithm.class_name=tailwarp.ppo_graphed:GraphedPPO"
 )
 # JOBS: which of them, in order (default: the three options that matter between two baselines; on the CPU cg
 # and caps10 gained nothing). Every name is checked before the first job runs.
