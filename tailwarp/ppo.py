@@ -114,8 +114,7 @@ class SyncFreePPO(PPO):
                 batch.advantages = (batch.advantages - batch.advantages.mean()) / (batch.advantages.std() + 1e-8)
         with torch.amp.autocast(device_type=torch.device(self.device).type, enabled=self.use_mixed_precision,
                                 dtype=torch.bfloat16):
-            self.actor(batch.observations, masks=batch.masks, hidden_state=batch.hidden_states[0],
-                       stochastic_output=True)
+            self._actor_forward(batch)
             actions_log_prob = self.actor.get_output_log_prob(batch.actions)
             values = self.critic(batch.observations, masks=batch.masks, hidden_state=batch.hidden_states[1])
             distribution_params = self.actor.output_distribution_params
@@ -133,6 +132,10 @@ class SyncFreePPO(PPO):
         nn.utils.clip_grad_norm_(self.critic.parameters(), self.max_grad_norm)
         self.optimizer.step()
         sums += torch.stack([value_loss.detach(), surrogate_loss.detach(), entropy.mean().detach()]).float()
+
+    def _actor_forward(self, batch) -> None:
+        """The actor's forward as rsl_rl's update runs it: it sets the distribution and draws an action it discards."""
+        self.actor(batch.observations, masks=batch.masks, hidden_state=batch.hidden_states[0], stochastic_output=True)
 
     def _finish_update(self, sums: torch.Tensor, num_updates: int) -> dict[str, float]:
         """rsl_rl's end of the update (normalisers, storage), then the one host read of the mean losses."""

@@ -12,7 +12,13 @@ launch instead of thousands. The arithmetic is SyncFreePPO's, mini-batch for min
   normalisers' ``_std``); those are copied back into the captured tensors;
 - the first update runs eagerly on a side stream (it creates Adam's state and warms the libraries), the second
   captures the loop and replays it, later ones only replay; loading a checkpoint drops the graph;
-- off CUDA (the tests), or where SyncFreePPO's fast path does not apply, the same code runs eagerly.
+- the actor's forward stops at its distribution: rsl_rl's update also draws an action from it and discards it,
+  and ``torch.normal`` with a tensor std reads the device back to check ``std >= 0``, which a graph cannot hold
+  (found on an H200, session 32). The arithmetic is unchanged; the random stream is not rsl_rl's from the first
+  update on;
+- off CUDA (the tests), or where SyncFreePPO's fast path does not apply, the same code runs eagerly. If the
+  capture fails (an operation a graph cannot hold), it warns with the reason, keeps it in ``capture_error`` and
+  runs eagerly from then on: the update that failed is run again eagerly, since capturing changed nothing.
 
 Its numbers are rsl_rl's up to float rounding (fused Adam; ``tests/test_ppo.py`` on the CPU,
 ``scripts/gpu/check_graphed_ppo.py`` for the graph on a GPU). Checkpoints are rsl_rl's, as SyncFreePPO's.
@@ -21,6 +27,7 @@ Its numbers are rsl_rl's up to float rounding (fused Adam; ``tests/test_ppo.py``
 from __future__ import annotations
 
 import inspect
+import warnings
 
 import torch
 from rsl_rl.algorithms import PPO
@@ -35,13 +42,21 @@ class GraphedPPO(SyncFreePPO):
     def __init__(self, actor, critic, storage, *args, **kwargs) -> None:
         super().__init__(actor, critic, storage, *args, **kwargs)
         self.graphed = self._capturable()
+        self.capture_error: str | None = None
         self._graph: torch.cuda.CUDAGraph | None = None
         self._warmed = False
         self._static: dict | None = None  # the fixed buffers the loop reads (storage copy, permutation, sums)
         self._pinned: dict[tuple[int, str], torch.Tensor] = {}  # the buffers the graph was captured with
 
     def _capturable(self) -> bool:  # SyncFreePPO sets fast_update before it builds the optimizer
-        return self.fast_update and torch.device(self.device).type == "cuda"
+        return self.fast_update and torch.device(self.device).type == "cuda" and _stops_at_distribution(self.actor)
+
+    def _actor_forward(self, batch) -> None:
+        """rsl_rl's MLPModel forward up to its distribution, without the discarded draw (module docstring)."""
+        if not _stops_at_distribution(self.actor):
+            return super()._actor_forward(batch)
+        latent = self.actor.get_latent(batch.observations, masks=batch.masks, hidden_state=batch.hidden_states[0])
+        self.actor.distribution.update(self.actor.mlp(latent))
 
     def load(self, loaded_dict: dict, load_cfg: dict | None, strict: bool) -> bool:
         out = super().load(loaded_dict, load_cfg, strict)
@@ -56,11 +71,7 @@ class GraphedPPO(SyncFreePPO):
         if self._graph is not None:
             self._graph.replay()
         elif self.graphed and self._warmed:
-            self._graph = torch.cuda.CUDAGraph()
-            self.optimizer.zero_grad(set_to_none=True)
-            with torch.cuda.graph(self._graph):
-                self._loop()
-            self._graph.replay()  # capturing ran nothing: this is the update
+            self._capture_and_replay()
         elif self.graphed:
             side = torch.cuda.Stream()
             side.wait_stream(torch.cuda.current_stream())
@@ -73,6 +84,22 @@ class GraphedPPO(SyncFreePPO):
         out = self._finish_update(self._static["sums"], self.num_learning_epochs * self.num_mini_batches)
         self._pin_buffers()
         return out
+
+    def _capture_and_replay(self) -> None:
+        graph = torch.cuda.CUDAGraph()
+        self.optimizer.zero_grad(set_to_none=True)
+        try:
+            with torch.cuda.graph(graph):
+                self._loop()
+        except Exception as exc:  # noqa: BLE001 - any op a graph cannot hold; capturing ran nothing
+            self.graphed, self.capture_error = False, f"{type(exc).__name__}: {exc}".splitlines()[0]
+            warnings.warn(f"GraphedPPO: the update could not be captured as a CUDA graph ({self.capture_error}); "
+                          "running it eagerly from now on", RuntimeWarning, stacklevel=3)
+            torch.cuda.synchronize()
+            self._loop()
+            return
+        self._graph = graph
+        self._graph.replay()  # capturing ran nothing: this is the update
 
     def _stage(self) -> None:
         """Copy this rollout into the fixed buffers and draw the mini-batches' permutation into its own."""
@@ -126,6 +153,12 @@ class GraphedPPO(SyncFreePPO):
                     if buf is not pinned:
                         pinned.copy_(buf)
                         module._buffers[name] = pinned
+
+
+def _stops_at_distribution(actor) -> bool:
+    """Whether the actor is rsl_rl's feed-forward MLPModel shape: get_latent, then mlp, then a distribution."""
+    return (not actor.is_recurrent and callable(getattr(actor, "get_latent", None))
+            and getattr(actor, "mlp", None) is not None and getattr(actor, "distribution", None) is not None)
 
 
 # rsl_rl's constructor signature, so that tailwarp.config checks agent.algorithm's keys against it

@@ -322,19 +322,39 @@ def test_bench_physics_options_times_the_training_options(tmp_path, compose_cfg)
     # they name; the table gains the training columns
     import tailwarp.config as tc
 
-    jobs = "base nonan syncfree syncfree_nonan graphed graphed_nonan base_again"
+    jobs = "base nonan syncfree syncfree_nonan graphed graphed_nonan gauss fast base_again"
     env = {**_bench_stub_env(tmp_path), "JOBS": jobs, "TRAIN_ITERS": "10", "TRAIN_LOGGER": "tailwarp"}
     res = subprocess.run(["bash", str(REPO / "scripts/gpu/bench_physics_options.sh")], cwd=REPO, env=env,
                          capture_output=True, text=True)
     assert res.returncode == 0, res.stderr
-    table = res.stdout.splitlines()[-7:]
+    table = res.stdout.splitlines()[-9:]
     assert [row.split()[0] for row in table] == jobs.split()
-    assert [row.split()[5] for row in table] == ["100", "200", "300", "400", "500", "600", "700"]  # train/s column
+    assert [row.split()[5] for row in table] == [str(100 * k) for k in range(1, 10)]  # train/s column
     for call, name in zip((tmp_path / "calls.txt").read_text().splitlines(), jobs.split()):
         args = call.split()[2:]
         assert "bench.train_iterations=10" in args and "bench.train_logger=tailwarp" in args
         cfg = compose_cfg(*[a for a in args if not a.startswith(("out=", "device="))])
         tc.validate_config(cfg)
-        assert cfg.agent.check_for_nan == ("nonan" not in name)
+        assert cfg.agent.check_for_nan == ("nonan" not in name and name != "fast")
         assert (cfg.agent.algorithm.class_name == "tailwarp.ppo:SyncFreePPO") == ("syncfree" in name)
-        assert (cfg.agent.algorithm.class_name == "tailwarp.ppo_graphed:GraphedPPO") == ("graphed" in name)
+        assert (cfg.agent.algorithm.class_name == "tailwarp.ppo_graphed:GraphedPPO") == (
+            "graphed" in name or name == "fast")
+        assert (cfg.agent.actor.distribution_cfg.class_name == "tailwarp.distributions:SyncFreeGaussian") == (
+            name in ("gauss", "fast"))
+
+
+def test_check_graphed_ppo_runs_on_the_cpu(tmp_path):
+    # the GPU check of GraphedPPO, at a tiny size on the CPU: no graph here, every variant agrees with PPO
+    import json
+
+    out = tmp_path / "g.json"
+    res = subprocess.run([sys.executable, str(REPO / "scripts/gpu/check_graphed_ppo.py"), "--device", "cpu",
+                          "--num-envs", "16", "--steps", "8", "--updates", "2", "--out", str(out)],
+                         cwd=REPO, capture_output=True, text=True)
+    assert res.returncode == 0, res.stderr
+    d = json.loads(out.read_text())
+    assert set(d["algorithms"]) == {"PPO", "SyncFreePPO", "GraphedPPO", "GraphedPPO+SyncFreeGaussian"}
+    for name, a in d["algorithms"].items():
+        assert len(a["update_ms_all"]) == 2 and a["act_ms_per_step_median"] > 0 and not a["graphed"]
+        if name != "PPO":
+            assert max(a["max_param_diff_vs_ppo"]) < 1e-5 and max(a["max_loss_rel_diff_vs_ppo"]) < 1e-4

@@ -213,3 +213,42 @@ def test_its_config_validates_against_rsl_rls_signature(compose_cfg):
                                     "+agent.algorithm.learning_rat=1e-3"))
     with pytest.raises(ConfigError, match="agent.algorithm.class_name: cannot resolve 'tailwarp.ppo:SyncFrePPO'"):
         validate_config(compose_cfg("agent.algorithm.class_name=tailwarp.ppo:SyncFrePPO"))
+
+
+def test_sync_free_gaussian_samples_rsl_rls_numbers():
+    """tailwarp.distributions.SyncFreeGaussian draws what rsl_rl's GaussianDistribution draws from the same
+    generator state, without torch.normal's host check of the std; everything else is rsl_rl's."""
+    from rsl_rl.modules.distribution import GaussianDistribution
+
+    from tailwarp.distributions import SyncFreeGaussian
+
+    for std_type in ("scalar", "log"):
+        stock, free = GaussianDistribution(ACT, init_std=0.7, std_type=std_type), SyncFreeGaussian(
+            ACT, init_std=0.7, std_type=std_type)
+        mean = torch.randn(N, ACT, generator=torch.Generator().manual_seed(2))
+        stock.update(mean)
+        free.update(mean)
+        torch.manual_seed(5)
+        a = stock.sample()
+        torch.manual_seed(5)
+        b = free.sample()
+        assert torch.equal(a, b) and b.shape == (N, ACT) and not b.requires_grad
+        assert torch.equal(stock.log_prob(a), free.log_prob(b)) and torch.equal(stock.entropy, free.entropy)
+        # a different draw gives different numbers (the sample is really random)
+        assert not torch.equal(free.sample(), b)
+
+
+def test_training_runs_with_the_sync_free_gaussian(tmp_path, compose_cfg):
+    from conftest import compose
+
+    import dummy_env
+    from tailwarp.config import validate_config
+    from tailwarp.runner import train
+
+    gauss = "agent.actor.distribution_cfg.class_name=tailwarp.distributions:SyncFreeGaussian"
+    validate_config(compose_cfg(gauss))
+    tiny = ["debug=tiny", "agent.num_steps_per_env=8", "num_envs=8", "agent.actor.hidden_dims=[32,32]",
+            "agent.critic.hidden_dims=[32,32]", f"run_root={tmp_path}", "max_iterations=2"]
+    run = train(compose(*tiny, gauss, "agent.algorithm.class_name=tailwarp.ppo_graphed:GraphedPPO"),
+                env_factory=dummy_env.make_env)
+    assert (run / "model_2.pt").is_file()

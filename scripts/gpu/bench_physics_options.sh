@@ -9,7 +9,9 @@
 # `mode=train`): `nonan` turns off rsl_rl's check_for_nan (four host reads per env step; the env checks its
 # observations itself once per iteration), `syncfree` runs tailwarp.ppo:SyncFreePPO (rsl_rl's update without
 # its 80 host reads), `syncfree_nonan` both; `graphed` runs tailwarp.ppo_graphed:GraphedPPO (that update replayed
-# as one CUDA graph), `graphed_nonan` with check_for_nan off too. For example:
+# as one CUDA graph), `graphed_nonan` with check_for_nan off too; `gauss` samples actions with
+# tailwarp.distributions:SyncFreeGaussian (rsl_rl's Gaussian without torch.normal's host read per env step),
+# `fast` all three (GraphedPPO, no check_for_nan, SyncFreeGaussian). For example:
 #   JOBS="base nonan syncfree syncfree_nonan base_again" TRAIN_ITERS=10 TRAIN_LOGGER=tailwarp ENV_COMPILE=true ...
 # Usage (GPU machine, after `. .devkit/b/env.sh`):  OUT=$OUT ROBOT=widowx NUM_ENVS=4096 bash scripts/gpu/bench_physics_options.sh
 # On this machine's CPU (a hint only; CPU cost is per-world work, the GPU's launch count):
@@ -34,6 +36,8 @@ declare -A opts=(
   [syncfree_nonan]="agent.check_for_nan=false agent.algorithm.class_name=tailwarp.ppo:SyncFreePPO"
   [graphed]="agent.algorithm.class_name=tailwarp.ppo_graphed:GraphedPPO"
   [graphed_nonan]="agent.check_for_nan=false agent.algorithm.class_name=tailwarp.ppo_graphed:GraphedPPO"
+  [gauss]="agent.actor.distribution_cfg.class_name=tailwarp.distributions:SyncFreeGaussian"
+  [fast]="agent.check_for_nan=false agent.algorithm.class_name=tailwarp.ppo_graphed:GraphedPPO agent.actor.distribution_cfg.class_name=tailwarp.distributions:SyncFreeGaussian"
 )
 # JOBS: which of them, in order (default: the three options that matter between two baselines; on the CPU cg
 # and caps10 gained nothing). Every name is checked before the first job runs.

@@ -18,6 +18,7 @@ import inspect
 import json
 import statistics
 import time
+import warnings
 from pathlib import Path
 
 import torch
@@ -31,11 +32,15 @@ from tailwarp.ppo import SyncFreePPO
 from tailwarp.ppo_graphed import GraphedPPO
 
 ROOT = Path(__file__).resolve().parents[2]
-ALGORITHMS = {"PPO": PPO, "SyncFreePPO": SyncFreePPO, "GraphedPPO": GraphedPPO}
+GAUSS = "tailwarp.distributions:SyncFreeGaussian"
+ALGORITHMS = {"PPO": (PPO, None), "SyncFreePPO": (SyncFreePPO, None), "GraphedPPO": (GraphedPPO, None),
+              "GraphedPPO+SyncFreeGaussian": (GraphedPPO, GAUSS)}
 
 
-def build(cls, n: int, t: int, obs_dim: int, act_dim: int, device: str):
+def build(cls, distribution: str | None, n: int, t: int, obs_dim: int, act_dim: int, device: str):
     agent = OmegaConf.to_container(OmegaConf.load(ROOT / "conf/agent/ppo.yaml"), resolve=True)
+    if distribution:
+        agent["actor"]["distribution_cfg"]["class_name"] = distribution
     accepted = inspect.signature(PPO.__init__).parameters  # the runner's keys (share_cnn_encoders) stay out
     alg_kw = {k: v for k, v in agent["algorithm"].items() if k in accepted}
     torch.manual_seed(0)
@@ -75,6 +80,26 @@ def rollout(alg, seed: int, n: int, t: int, obs_dim: int, device: str) -> float:
     return (time.perf_counter() - t0) / t
 
 
+def record_syncs(alg) -> list[str]:
+    """On CUDA, list where GraphedPPO's first (eager) loop makes the CPU wait for the GPU (torch's sync debug mode):
+    the operations a CUDA graph cannot hold."""
+    found: list[str] = []
+    loop = alg._loop
+
+    def first_loop():
+        alg._loop = loop
+        with warnings.catch_warnings(record=True) as caught:
+            warnings.simplefilter("always")
+            torch.cuda.set_sync_debug_mode("warn")
+            try:
+                loop()
+            finally:
+                torch.cuda.set_sync_debug_mode("default")
+        found.extend(sorted({f"{w.filename}:{w.lineno}: {str(w.message).splitlines()[0]}" for w in caught}))
+    alg._loop = first_loop
+    return found
+
+
 def profile_update(alg, device: str) -> dict:
     """Kernels launched and GPU busy time in one update, against its wall time."""
     from torch.profiler import ProfilerActivity, profile
@@ -105,12 +130,13 @@ def main() -> None:
     if a.device.startswith("cuda") and not torch.cuda.is_available():
         raise SystemExit(f"check_graphed_ppo: --device {a.device} but torch sees no CUDA device")
     shape = (a.num_envs, a.steps, a.obs, a.act, a.device)
-    algs = {name: build(cls, *shape) for name, cls in ALGORITHMS.items()}
+    algs = {name: build(cls, dist, *shape) for name, (cls, dist) in ALGORITHMS.items()}
     result = {"device": torch.cuda.get_device_name() if a.device.startswith("cuda") else "cpu",
               "num_envs": a.num_envs, "steps": a.steps, "algorithms": {}}
     params = {}
     for name, alg in algs.items():
         update_s, act_s, losses, snaps = [], [], [], []
+        syncs = record_syncs(alg) if isinstance(alg, GraphedPPO) and alg.graphed else []
         for k in range(a.updates):
             act_s.append(rollout(alg, 100 + k, a.num_envs, a.steps, a.obs, a.device))
             sync(a.device)
@@ -128,12 +154,18 @@ def main() -> None:
             "graphed": bool(getattr(alg, "_graph", None) is not None),
             "update_ms_median": 1e3 * statistics.median(timed), "update_ms_all": [1e3 * s for s in update_s],
             "act_ms_per_step_median": 1e3 * statistics.median(act_s), "losses": losses,
-            "profile": {k: v for k, v in prof.items() if k != "top"}}
+            "profile": {k: v for k, v in prof.items() if k != "top"},
+            "capture_error": getattr(alg, "capture_error", None), "syncs_in_first_loop": syncs}
         print(f"== {name}: update {1e3 * statistics.median(timed):.1f} ms (median of {len(timed)}), "
               f"acting {1e3 * statistics.median(act_s):.2f} ms per env step; profiled update {prof['wall_ms']:.1f} ms wall, "
               f"{prof['kernels']} kernels, GPU busy {prof['gpu_busy_ms']:.1f} ms")
         print(prof["top"])
-    for name in ("SyncFreePPO", "GraphedPPO"):
+        if isinstance(alg, GraphedPPO):
+            print(f"{name}: graphed {result['algorithms'][name]['graphed']}, capture error {alg.capture_error}; "
+                  f"host reads in its first loop: {len(syncs)}")
+            for where in syncs:
+                print("   ", where)
+    for name in [n for n in ALGORITHMS if n != "PPO"]:
         diff = [float((p - q).abs().max()) for p, q in zip(params[name], params["PPO"])]
         loss_diff = [max(abs(x[k] - y[k]) / max(abs(y[k]), 1e-6) for k in y)
                      for x, y in zip(result["algorithms"][name]["losses"], result["algorithms"]["PPO"]["losses"])]
