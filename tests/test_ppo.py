@@ -252,3 +252,21 @@ def test_training_runs_with_the_sync_free_gaussian(tmp_path, compose_cfg):
     run = train(compose(*tiny, gauss, "agent.algorithm.class_name=tailwarp.ppo_graphed:GraphedPPO"),
                 env_factory=dummy_env.make_env)
     assert (run / "model_2.pt").is_file()
+
+
+def test_the_fast_agent_preset_is_ppo_with_the_three_changes(compose_cfg):
+    """`agent=ppo_fast` is conf/agent/ppo.yaml with GraphedPPO, SyncFreeGaussian and no check_for_nan; every
+    other key is the same, and it validates."""
+    from omegaconf import OmegaConf
+
+    from tailwarp.config import validate_config
+
+    stock, fast = compose_cfg(), compose_cfg("agent=ppo_fast")
+    validate_config(fast)
+    assert fast.agent.algorithm.class_name == "tailwarp.ppo_graphed:GraphedPPO"
+    assert fast.agent.actor.distribution_cfg.class_name == "tailwarp.distributions:SyncFreeGaussian"
+    assert fast.agent.check_for_nan is False and stock.agent.check_for_nan is True
+    a, b = OmegaConf.to_container(stock.agent), OmegaConf.to_container(fast.agent)
+    for d in (a, b):
+        del d["algorithm"]["class_name"], d["actor"]["distribution_cfg"]["class_name"], d["check_for_nan"]
+    assert a == b

@@ -95,7 +95,8 @@ def record_syncs(alg) -> list[str]:
                 loop()
             finally:
                 torch.cuda.set_sync_debug_mode("default")
-        found.extend(sorted({f"{w.filename}:{w.lineno}: {str(w.message).splitlines()[0]}" for w in caught}))
+        found.extend(sorted({f"{w.filename}:{w.lineno}: {str(w.message).splitlines()[0]}" for w in caught
+                             if "debug mode is a prototype" not in str(w.message)}))  # the mode's own notice
     alg._loop = first_loop
     return found
 
