@@ -19,13 +19,12 @@ from __future__ import annotations
 
 import argparse
 import json
-import shutil
 from pathlib import Path
 
 import torch
 
-from tailwarp.checkpoints import save_checkpoint
-from tailwarp.runner import load_policy_checkpoint, run_checkpoint
+from tailwarp.manifest import read_manifest
+from tailwarp.runs import CheckpointError, ship_policy
 
 
 def main() -> None:
@@ -38,26 +37,17 @@ def main() -> None:
     ap.add_argument("--commit", default=None, help="git commit the run was trained with")
     args = ap.parse_args()
 
-    ckpt_path = run_checkpoint(args.run_dir) if args.checkpoint is None else args.run_dir / args.checkpoint
-    if not ckpt_path.is_file():
-        raise SystemExit(f"make_zoo: {ckpt_path} is not a checkpoint file of {args.run_dir}")
-    ckpt = load_policy_checkpoint(ckpt_path)
-    manifest = json.loads((args.run_dir / "manifest.json").read_text())
+    manifest = read_manifest(args.run_dir) or {}
+    if not manifest:
+        raise SystemExit(f"make_zoo: {args.run_dir} has no manifest.json: not a run folder")
     dest = args.zoo / (f"{manifest['task']}-{manifest['robot']}" + (f"-{args.name}" if args.name else ""))
-    dest.mkdir(parents=True, exist_ok=True)
-    infos = {k: v for k, v in (ckpt.get("infos") or {}).items() if k != "path"}
-    policy = {"actor_state_dict": ckpt["actor_state_dict"], "critic_state_dict": ckpt["critic_state_dict"],
-              "iter": ckpt.get("iter"), "infos": infos}
-    save_checkpoint(dest / "policy.pt", policy)
-    shutil.copyfile(args.run_dir / "config.yaml", dest / "config.yaml")
-    manifest.update(checkpoint="policy.pt", checkpoints=["policy.pt"])
-    manifest["zoo"] = {
-        "source_run": str(args.run_dir), "source_checkpoint": ckpt_path.name,
-        "iterations": ckpt.get("iter"), "commit": args.commit, "note": args.note,
-    }
-    (dest / "manifest.json").write_text(json.dumps(manifest, indent=2) + "\n")
-    size = (dest / "policy.pt").stat().st_size / 1e6
-    print(f"{dest}: policy.pt {size:.2f} MB from {ckpt_path} ({ckpt.get('iter')} iterations)")
+    try:
+        policy = ship_policy(args.run_dir, dest, checkpoint=args.checkpoint, note=args.note, commit=args.commit)
+    except CheckpointError as e:
+        raise SystemExit(f"make_zoo: {e}") from None
+    zoo = json.loads((dest / "manifest.json").read_text())["zoo"]
+    print(f"{dest}: policy.pt {policy.stat().st_size / 1e6:.2f} MB from {args.run_dir / zoo['source_checkpoint']} "
+          f"({zoo['iterations']} iterations)")
 
 
 if __name__ == "__main__":

@@ -7,7 +7,9 @@ Printed (and written as JSON to `out` when given):
 - `train_steps_per_s`: env steps/s of rsl_rl PPO iterations (collection + update);
 - `train_iteration_s`: rsl_rl's own split of one iteration, `collect_s` and `learn_s` (mean);
 - `step_breakdown_ms`: each part of one env step timed alone (synchronised), to see where time goes;
-- `gpu_memory_gb`: device memory in use (all allocators, from `cudaMemGetInfo`) and torch's peak.
+- `gpu_memory_gb`: device memory in use (all allocators, from `cudaMemGetInfo`) and torch's peak;
+- `profile` (with `bench.profile_iterations=K`, else null): K more iterations profiled, GPU busy against wall
+  time and the host's time in each phase of rsl_rl's loop (tailwarp/bench_profile.py).
 """
 
 from __future__ import annotations
@@ -23,6 +25,8 @@ from pathlib import Path
 import torch
 from omegaconf import DictConfig, OmegaConf
 
+from tailwarp.bench_profile import describe as describe_profile
+from tailwarp.bench_profile import profile_iterations
 from tailwarp.env import make_env
 from tailwarp.sim.batched_sim import resolve_device
 
@@ -142,7 +146,10 @@ def run_bench(cfg: DictConfig) -> dict:
         breakdown = step_breakdown(env, max(10, steps // 4))
     env_rate = n / env_s
 
-    train_rate, train_split = None, None
+    train_rate, train_split, profile = None, None, None
+    profile_k = int(cfg.bench.get("profile_iterations", 0))
+    if profile_k > 0 and train_iterations <= 0:
+        raise ValueError("bench.profile_iterations needs bench.train_iterations > 0 (the profile follows the timed training)")
     logger = str(cfg.bench.get("train_logger", "none"))
     if logger not in TRAIN_LOGGERS:
         raise ValueError(f"bench.train_logger={logger!r}: choose one of {list(TRAIN_LOGGERS)}")
@@ -159,6 +166,10 @@ def run_bench(cfg: DictConfig) -> dict:
             train_rate = train_iterations * env.num_steps_per_env * n / (time.perf_counter() - t0)
             _close_writer(runner)  # before the folder goes: TensorBoard's writer flushes from a thread
             train_split = {k: sum(v) / len(v) for k, v in split.items()} if split["collect_s"] else None
+            if profile_k > 0:
+                profile = profile_iterations(runner, profile_k, dev)
+                _close_writer(runner)
+                print(describe_profile(profile), flush=True)
 
     result = {
         "device": name, "robot": str(cfg.robot.name), "task": str(cfg.task.name), "num_envs": n,
@@ -166,7 +177,7 @@ def run_bench(cfg: DictConfig) -> dict:
         "physics_steps_per_s": physics, "env_steps_per_s": env_rate,
         "env_over_physics": env_rate / (physics / env.decimation),
         "train_steps_per_s": train_rate, "train_logger": logger, "train_iteration_s": train_split,
-        "step_breakdown_ms": breakdown,
+        "step_breakdown_ms": breakdown, "profile": profile,
         "env_step_ms": 1e3 * env_s, "gpu_memory_gb": _gpu_memory(dev, in_use_before),
     }
     print(json.dumps(result, indent=2), flush=True)

@@ -116,6 +116,7 @@ class BenchConfig:
     steps: int = 200  # timed env steps (and physics graph launches)
     train_iterations: int = 5  # timed PPO iterations (collection + update); 0 skips the training figure
     train_logger: str = "none"  # none | tailwarp | rsl_rl: which logger runs during the timed iterations
+    profile_iterations: int = 0  # K > 0: K more iterations profiled (tailwarp/bench_profile.py)
 
 
 @dataclass

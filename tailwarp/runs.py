@@ -115,6 +115,36 @@ def zoo_policy(run_root: str | os.PathLike, task: str, robot: str, stage: int) -
     return folder if m and int(m.get("stage", 1)) == int(stage) else None
 
 
+def ship_policy(run_dir: str | os.PathLike, dest: str | os.PathLike, checkpoint: str | None = None,
+                note: str = "", commit: str | None = None) -> Path:
+    """Write the small shipped form of a run folder into ``dest``: ``policy.pt`` (actor and critic with
+    their normalisers and the checkpoint's ``infos``, no optimizer state: ~1.6 MB, a valid rsl_rl
+    checkpoint), the run's ``config.yaml`` and its manifest with a ``zoo`` block saying where it came from.
+    ``checkpoint``: a file name in ``run_dir`` (default: the run's own). Returns ``dest/policy.pt``."""
+    import json
+    import shutil
+
+    run_dir, dest = Path(run_dir), Path(dest)
+    ckpt_path = run_checkpoint(run_dir) if checkpoint is None else run_dir / checkpoint
+    if not ckpt_path.is_file():
+        raise ckpt_io.CheckpointError(f"{ckpt_path} is not a checkpoint file of {run_dir}")
+    ckpt = load_policy_checkpoint(ckpt_path)
+    manifest = read_manifest(run_dir)
+    if not manifest:
+        raise ckpt_io.CheckpointError(f"{run_dir} has no manifest.json: not a run folder")
+    dest.mkdir(parents=True, exist_ok=True)
+    infos = {k: v for k, v in (ckpt.get("infos") or {}).items() if k != "path"}
+    policy = {"actor_state_dict": ckpt["actor_state_dict"], "critic_state_dict": ckpt["critic_state_dict"],
+              "iter": ckpt.get("iter"), "infos": infos}
+    ckpt_io.save_checkpoint(dest / "policy.pt", policy)
+    shutil.copyfile(run_dir / "config.yaml", dest / "config.yaml")
+    manifest.update(checkpoint="policy.pt", checkpoints=["policy.pt"])
+    manifest["zoo"] = {"source_run": str(run_dir), "source_checkpoint": ckpt_path.name,
+                       "iterations": ckpt.get("iter"), "commit": commit, "note": note}
+    (dest / "manifest.json").write_text(json.dumps(manifest, indent=2) + "\n")
+    return dest / "policy.pt"
+
+
 def check_layout(ckpt: dict, layout: dict, source: str | os.PathLike) -> None:
     """Refuse a checkpoint whose observation/action layout differs from the env's."""
     saved = (ckpt.get("infos") or {}).get("observation_layout")

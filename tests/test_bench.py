@@ -43,3 +43,47 @@ def test_bench_times_training_with_the_chosen_logger(tmp_path, monkeypatch):
     assert not list(tmp_path.glob("tailwarp-bench-*"))  # the log folder is gone
     with pytest.raises(ValueError, match="bench.train_logger='tensorboard'"):
         run_bench(compose_cfg("mode=bench", "robot=none", "bench.steps=3", "bench.train_logger=tensorboard"))
+
+
+def test_bench_profiles_where_an_iterations_time_goes(monkeypatch):
+    """bench.profile_iterations=K: K more iterations with each phase of rsl_rl's loop timed. Every phase is
+    counted as often as the loop calls it, the phases (called one after another) fit in the iteration, and
+    the methods are the env's and algorithm's own again afterwards."""
+    import pytest
+
+    from tailwarp import bench_profile
+    from tailwarp.bench import run_bench
+
+    runners = []
+    profile = bench_profile.profile_iterations
+    monkeypatch.setattr("tailwarp.bench.profile_iterations", lambda r, k, d: (runners.append(r), profile(r, k, d))[1])
+    cfg = compose_cfg("mode=bench", "robot=none", "bench.steps=3", "bench.train_iterations=1",
+                      "bench.profile_iterations=2", "agent.num_steps_per_env=5")
+    p = run_bench(cfg)["profile"]
+    assert p["iterations"] == 2 and p["gpu_busy_s"] is None and p["host_syncs"] == []  # CPU: no device figures
+    calls = {name: ph["calls"] for name, ph in p["phases"].items()}
+    assert calls == {"env.step": 5, "alg.act": 5, "alg.process_env_step": 5, "logger.process_env_step": 5,
+                     "alg.compute_returns": 1, "alg.update": 1, "logger.log": 1}
+    assert all(ph["host_s"] > 0 for ph in p["phases"].values())
+    assert sum(ph["host_s"] for ph in p["phases"].values()) <= p["wall_s"]
+    (runner,) = runners
+    assert "step" not in vars(runner.env) and "update" not in vars(runner.alg)
+    assert vars(runner.logger).get("log") is not None  # bench's own recorder of rsl_rl's split is put back
+    with pytest.raises(ValueError, match="bench.profile_iterations needs bench.train_iterations > 0"):
+        run_bench(compose_cfg("mode=bench", "robot=none", "bench.steps=3", "bench.train_iterations=0",
+                              "bench.profile_iterations=1"))
+
+
+def test_kernel_busy_time_is_the_union_of_kernel_intervals():
+    """Overlapping kernels (two streams) count once; a gap counts nothing."""
+    from types import SimpleNamespace
+
+    import torch
+
+    from tailwarp.bench_profile import kernel_stats
+
+    cuda, cpu = torch.autograd.DeviceType.CUDA, torch.autograd.DeviceType.CPU
+    ev = lambda a, b, dev=cuda: SimpleNamespace(device_type=dev, time_range=SimpleNamespace(start=a, end=b))  # noqa: E731
+    prof = SimpleNamespace(events=lambda: [ev(0, 10), ev(5, 12), ev(20, 30), ev(21, 25), ev(0, 100, cpu)])
+    assert kernel_stats(prof) == (4, 22e-6)
+    assert kernel_stats(SimpleNamespace(events=lambda: [])) == (0, 0.0)

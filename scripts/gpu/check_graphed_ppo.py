@@ -28,6 +28,7 @@ from rsl_rl.models import MLPModel
 from rsl_rl.storage import RolloutStorage
 from tensordict import TensorDict
 
+from tailwarp.bench_profile import kernel_stats
 from tailwarp.ppo import SyncFreePPO
 from tailwarp.ppo_graphed import GraphedPPO
 
@@ -112,10 +113,9 @@ def profile_update(alg, device: str) -> dict:
         alg.update()
         sync(device)
     wall = time.perf_counter() - t0
-    kernels = [e for e in prof.events() if e.device_type == torch.autograd.DeviceType.CUDA]
-    busy_us = sum(e.device_time for e in kernels) if kernels else 0.0
+    kernels, busy_s = kernel_stats(prof)  # busy: the union of the kernels' intervals (one stream: their sum)
     top = prof.key_averages().table(sort_by="self_cuda_time_total" if kernels else "self_cpu_time_total", row_limit=12)
-    return {"wall_ms": 1e3 * wall, "kernels": len(kernels), "gpu_busy_ms": busy_us / 1e3, "top": top}
+    return {"wall_ms": 1e3 * wall, "kernels": kernels, "gpu_busy_ms": 1e3 * busy_s, "top": top}
 
 
 def main() -> None:

@@ -14,9 +14,10 @@
 # noise from the same start. Since session 32 the locked arm has a seed-1 run too (six runs; issue 7 asks for more
 # than one seed of the locked-arm controls). Run roots runs_balsharp (seed 0) and runs_balsharp_b (seed 1), git-ignored.
 # ZOO: the folder of starts (default runs/zoo; any made by scripts/make_zoo.py --zoo DIR); NUM_ENVS as train_round.sh.
-# EXTRA: more overrides for every job, comma-separated (e.g. the update without host reads, no faster on the
-# H200 of session 31:
-#   EXTRA=agent.algorithm.class_name=tailwarp.ppo.SyncFreePPO,agent.check_for_nan=false).
+# EXTRA: more overrides for every job, comma-separated (e.g. EXTRA=agent=ppo_fast: rsl_rl's update as one CUDA
+# graph and no host reads, the same numbers, 1.48x one run's training on an H200 in session 32).
+# When the call returns, keep its policies in git before anything else (session 32 lost its six runs with the checkout):
+#   python scripts/keep_round.py FILES_AT --round s<N>-balance --commit SHA --note "..." && git add runs/candidates/s<N>-balance
 set -eu
 here=$(cd "$(dirname "${BASH_SOURCE[0]}")" && pwd)
 Z=${ZOO:-runs/zoo}
