@@ -3,10 +3,11 @@
 rsl_rl's learn loop, per iteration: `num_steps_per_env` times `alg.act` → `env.step` → `alg.process_env_step`
 → `logger.process_env_step`, then `alg.compute_returns`, `alg.update` and `logger.log`. This module runs K
 iterations with each of those calls wrapped, and reports per iteration (JSON block `profile`):
-- `wall_s`: the iteration, synchronised at its ends;
-- `gpu_busy_s` / `gpu_idle_fraction` / `kernels`: from torch.profiler's CUDA activity (every kernel of the
-  process, those of warp's captured graphs included where CUPTI reports them), busy time as the union of the
-  kernels' intervals; None on the CPU;
+- `wall_s`: the iteration, synchronised at its ends (with the phase timers only, no profiler);
+- `gpu_busy_s` / `gpu_idle_fraction` / `kernels`: from K more iterations under torch.profiler's CUDA activity
+  (every kernel of the process, those of warp's captured graphs included where CUPTI reports them), busy time as
+  the union of the kernels' intervals, the idle share against `wall_s` (the profiled iterations' own wall time,
+  slowed by the profiler's host work, is `profiled_wall_s`); None on the CPU;
 - `phases`: for each wrapped call, `host_s` (the CPU's time inside it, no sync added: launching, Python, and
   waiting wherever the call reads the device) and `calls`;
 - `host_syncs`: on CUDA, the call sites torch's sync debug mode flags in one more iteration (where the CPU
@@ -17,6 +18,7 @@ A GPU busy time well below the wall time means the GPU waits for the CPU: the ph
 
 from __future__ import annotations
 
+import contextlib
 import functools
 import time
 import warnings
@@ -84,39 +86,51 @@ def _sync_sites(runner) -> list[str]:
                    if "debug mode is a prototype" not in str(w.message)})
 
 
+def _timed_learn(runner, iterations: int, device: torch.device, activities=None):
+    """Seconds per iteration of ``runner.learn(iterations)``, synchronised at both ends; under torch.profiler
+    with ``activities`` when given. Returns (seconds, profiler or None)."""
+    from torch.profiler import profile
+
+    cuda = device.type == "cuda"
+    if cuda:
+        torch.cuda.synchronize(device)
+    t0 = time.perf_counter()
+    with profile(activities=activities) if activities else contextlib.nullcontext() as prof:
+        runner.learn(iterations)
+        if cuda:
+            torch.cuda.synchronize(device)
+    return (time.perf_counter() - t0) / iterations, prof
+
+
 def profile_iterations(runner, iterations: int, device: torch.device) -> dict:
-    """Run ``iterations`` PPO iterations of an rsl_rl runner (already warmed up) under the profiler and the
-    phase timers; the per-iteration figures described in the module docstring."""
-    from torch.profiler import ProfilerActivity, profile
+    """Run ``iterations`` PPO iterations of an rsl_rl runner (already warmed up) with the phase timers, then on
+    CUDA as many again under torch.profiler (apart, so that the host's timing is not the profiler's) and one with
+    torch's sync debug mode; the per-iteration figures described in the module docstring."""
+    from torch.profiler import ProfilerActivity
 
     cuda = device.type == "cuda"
     timings: dict[str, list[float]] = {name: [] for name in PHASES}
     wrapped = _wrap_phases(runner, timings)
     try:
-        if cuda:
-            torch.cuda.synchronize(device)
-        t0 = time.perf_counter()
-        with profile(activities=[ProfilerActivity.CPU] + ([ProfilerActivity.CUDA] if cuda else [])) as prof:
-            runner.learn(iterations)
-            if cuda:
-                torch.cuda.synchronize(device)
-        wall = (time.perf_counter() - t0) / iterations
+        wall, _ = _timed_learn(runner, iterations, device)
     finally:
         for owner, method, before in reversed(wrapped):
             if before is _CLASS_METHOD:
                 delattr(owner, method)
             else:
                 setattr(owner, method, before)
-    kernels, busy = kernel_stats(prof) if cuda else (None, None)
-    return {
-        "iterations": iterations,
-        "wall_s": wall,
-        "gpu_busy_s": busy / iterations if cuda else None,
-        "gpu_idle_fraction": 1.0 - busy / iterations / wall if cuda else None,
-        "kernels": kernels / iterations if cuda else None,
+    result = {
+        "iterations": iterations, "wall_s": wall,
         "phases": {name: {"host_s": sum(t) / iterations, "calls": len(t) / iterations} for name, t in timings.items()},
-        "host_syncs": _sync_sites(runner) if cuda else [],
+        "gpu_busy_s": None, "gpu_idle_fraction": None, "kernels": None, "profiled_wall_s": None, "host_syncs": [],
     }
+    if cuda:
+        profiled_wall, prof = _timed_learn(runner, iterations, device, [ProfilerActivity.CPU, ProfilerActivity.CUDA])
+        kernels, busy = kernel_stats(prof)
+        # the kernels take as long with the profiler as without; the host does not: the idle share is against wall_s
+        result.update(gpu_busy_s=busy / iterations, profiled_wall_s=profiled_wall, kernels=kernels / iterations,
+                      gpu_idle_fraction=max(0.0, 1.0 - busy / iterations / wall), host_syncs=_sync_sites(runner))
+    return result
 
 
 def describe(profile: dict) -> str:

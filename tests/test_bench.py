@@ -87,3 +87,44 @@ def test_kernel_busy_time_is_the_union_of_kernel_intervals():
     prof = SimpleNamespace(events=lambda: [ev(0, 10), ev(5, 12), ev(20, 30), ev(21, 25), ev(0, 100, cpu)])
     assert kernel_stats(prof) == (4, 22e-6)
     assert kernel_stats(SimpleNamespace(events=lambda: [])) == (0, 0.0)
+
+
+def test_the_cuda_profile_adds_gpu_busy_time_and_the_sync_sites(monkeypatch):
+    """profile_iterations' CUDA branch, run here with the device calls stubbed and a fake runner: the phase
+    timers count each call, a profiled pass follows (GPU figures present, zero kernels on this CPU build), and
+    the sync-debug pass reports where the loop warned, without the mode's own notice."""
+    import warnings
+
+    import torch
+
+    from tailwarp import bench_profile
+
+    mode = {"now": "default"}
+    monkeypatch.setattr(torch.cuda, "synchronize", lambda device=None: None)
+    monkeypatch.setattr(torch.cuda, "set_sync_debug_mode", lambda m: mode.update(now=m))
+
+    class Part:
+        def __getattr__(self, name):
+            return lambda *a, **k: None
+
+    class Runner:
+        env, alg, logger = Part(), Part(), Part()
+
+        def learn(self, k):
+            for _ in range(k):
+                for _ in range(3):
+                    self.alg.act(), self.env.step(), self.alg.process_env_step(), self.logger.process_env_step()
+                self.alg.compute_returns(), self.alg.update(), self.logger.log()
+                if mode["now"] == "warn":
+                    warnings.warn("Synchronization debug mode is a prototype feature")
+                    warnings.warn("called a synchronizing CUDA operation")
+
+    runner = Runner()
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")  # "CUDA is not available, disabling CUDA profiling"
+        p = bench_profile.profile_iterations(runner, 2, torch.device("cuda"))
+    assert p["phases"]["env.step"]["calls"] == 3 and p["phases"]["alg.update"]["calls"] == 1
+    assert p["gpu_busy_s"] == 0.0 and p["kernels"] == 0 and p["gpu_idle_fraction"] == 1.0 and p["profiled_wall_s"] > 0
+    assert len(p["host_syncs"]) == 1 and "called a synchronizing CUDA operation" in p["host_syncs"][0]
+    assert mode["now"] == "default" and "step" not in vars(runner.env)
+    assert "GPU busy 0.000 s (0 %)" in bench_profile.describe(p)

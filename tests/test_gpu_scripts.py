@@ -252,7 +252,7 @@ def test_balance_sharp_round_starts_six_runs_from_the_shipped_policies(tmp_path,
     assert not (tmp_path / "calls2.txt").exists()
     # EXTRA adds overrides to every job
     env["STUB_LOG"] = str(tmp_path / "calls3.txt")
-    extra = "agent.algorithm.class_name=tailwarp.ppo.SyncFreePPO,agent.check_for_nan=false"
+    extra = "agent=ppo_fast,agent.algorithm.learning_rate=0.0005"  # the Plan's preset, a group, with a key after it
     res = subprocess.run(["bash", str(REPO / "scripts/gpu/rounds/balance_sharp.sh")], cwd=REPO,
                          env={**env, "EXTRA": extra}, capture_output=True, text=True)
     assert res.returncode == 0, res.stderr
@@ -262,7 +262,11 @@ def test_balance_sharp_round_starts_six_runs_from_the_shipped_policies(tmp_path,
         args = call.split()[call.split().index("tailwarp") + 1:]
         assert set(extra.split(",")) <= set(args)
         keep = [a for a in args if not a.startswith(("run_root=", "time_deadline_unix=", "resume=", "device="))]
-        tc.validate_config(compose_cfg(*keep))
+        cfg = compose_cfg(*keep)
+        tc.validate_config(cfg)
+        assert cfg.agent.algorithm.class_name == "tailwarp.ppo_graphed:GraphedPPO"  # the experiment keeps the preset
+        assert cfg.agent.actor.distribution_cfg.class_name == "tailwarp.distributions:SyncFreeGaussian"
+        assert cfg.agent.algorithm.learning_rate == 0.0005
 
 
 def _bench_stub_env(tmp_path):
@@ -322,25 +326,28 @@ def test_bench_physics_options_times_the_training_options(tmp_path, compose_cfg)
     # they name; the table gains the training columns
     import tailwarp.config as tc
 
-    jobs = "base nonan syncfree syncfree_nonan graphed graphed_nonan gauss fast base_again"
-    env = {**_bench_stub_env(tmp_path), "JOBS": jobs, "TRAIN_ITERS": "10", "TRAIN_LOGGER": "tailwarp"}
+    jobs = "base nonan syncfree syncfree_nonan graphed graphed_nonan gauss fast fast_nofriction base_again"
+    env = {**_bench_stub_env(tmp_path), "JOBS": jobs, "TRAIN_ITERS": "10", "TRAIN_LOGGER": "tailwarp", "PROFILE_ITERS": "3"}
     res = subprocess.run(["bash", str(REPO / "scripts/gpu/bench_physics_options.sh")], cwd=REPO, env=env,
                          capture_output=True, text=True)
     assert res.returncode == 0, res.stderr
-    table = res.stdout.splitlines()[-9:]
+    table = res.stdout.splitlines()[-10:]
     assert [row.split()[0] for row in table] == jobs.split()
-    assert [row.split()[5] for row in table] == [str(100 * k) for k in range(1, 10)]  # train/s column
+    assert [row.split()[5] for row in table] == [str(100 * k) for k in range(1, 11)]  # train/s column
     for call, name in zip((tmp_path / "calls.txt").read_text().splitlines(), jobs.split()):
         args = call.split()[2:]
-        assert "bench.train_iterations=10" in args and "bench.train_logger=tailwarp" in args
+        assert "bench.train_iterations=10" in args and "bench.train_logger=tailwarp" in args and "bench.profile_iterations=3" in args
         cfg = compose_cfg(*[a for a in args if not a.startswith(("out=", "device="))])
         tc.validate_config(cfg)
-        assert cfg.agent.check_for_nan == ("nonan" not in name and name != "fast")
+        fast = name.startswith("fast")
+        assert cfg.agent.check_for_nan == ("nonan" not in name and not fast)
         assert (cfg.agent.algorithm.class_name == "tailwarp.ppo:SyncFreePPO") == ("syncfree" in name)
         assert (cfg.agent.algorithm.class_name == "tailwarp.ppo_graphed:GraphedPPO") == (
-            "graphed" in name or name == "fast")
+            "graphed" in name or fast)
         assert (cfg.agent.actor.distribution_cfg.class_name == "tailwarp.distributions:SyncFreeGaussian") == (
-            name in ("gauss", "fast"))
+            name == "gauss" or fast)
+        frictionless = (cfg.robot.legs.frictionloss == 0 and cfg.robot.arm.frictionloss == 0)
+        assert frictionless == (name == "fast_nofriction")
 
 
 def test_check_graphed_ppo_runs_on_the_cpu(tmp_path):

@@ -11,7 +11,10 @@
 # its 80 host reads), `syncfree_nonan` both; `graphed` runs tailwarp.ppo_graphed:GraphedPPO (that update replayed
 # as one CUDA graph), `graphed_nonan` with check_for_nan off too; `gauss` samples actions with
 # tailwarp.distributions:SyncFreeGaussian (rsl_rl's Gaussian without torch.normal's host read per env step),
-# `fast` all three (GraphedPPO, no check_for_nan, SyncFreeGaussian). For example:
+# `fast` all three (GraphedPPO, no check_for_nan, SyncFreeGaussian; agent=ppo_fast), `fast_nofriction` that with no
+# joint frictionloss (the best case for the 400 k target at 4096 worlds; it changes the dynamics). PROFILE_ITERS=K
+# adds K profiled iterations to each job (bench.profile_iterations: GPU busy against wall time, host time per phase of
+# rsl_rl's loop, host syncs; tailwarp/bench_profile.py) and a column with the GPU's busy share. For example:
 #   JOBS="base nonan syncfree syncfree_nonan base_again" TRAIN_ITERS=10 TRAIN_LOGGER=tailwarp ENV_COMPILE=true ...
 # Usage (GPU machine, after `. .devkit/b/env.sh`):  OUT=$OUT ROBOT=widowx NUM_ENVS=4096 bash scripts/gpu/bench_physics_options.sh
 # On this machine's CPU (a hint only; CPU cost is per-world work, the GPU's launch count):
@@ -25,7 +28,7 @@ job() {
   local name=$1; shift
   echo "[bench_physics_options] $name: $*"
   python -m tailwarp mode=bench task="$task" robot="$robot" device="$dev" num_envs="$n" bench.steps="$steps" \
-    bench.train_iterations="${TRAIN_ITERS:-0}" bench.train_logger="${TRAIN_LOGGER:-none}" env_compile="${ENV_COMPILE:-false}" out="$out/physics-$robot-$n-$name.json" "$@" \
+    bench.train_iterations="${TRAIN_ITERS:-0}" bench.train_logger="${TRAIN_LOGGER:-none}" bench.profile_iterations="${PROFILE_ITERS:-0}" env_compile="${ENV_COMPILE:-false}" out="$out/physics-$robot-$n-$name.json" "$@" \
     > "$out/physics-$robot-$n-$name.log" 2>&1 || echo "[bench_physics_options] $name failed (see its .log)"
 }
 declare -A opts=(
@@ -37,7 +40,7 @@ declare -A opts=(
   [graphed]="agent.algorithm.class_name=tailwarp.ppo_graphed:GraphedPPO"
   [graphed_nonan]="agent.check_for_nan=false agent.algorithm.class_name=tailwarp.ppo_graphed:GraphedPPO"
   [gauss]="agent.actor.distribution_cfg.class_name=tailwarp.distributions:SyncFreeGaussian"
-  [fast]="agent.check_for_nan=false agent.algorithm.class_name=tailwarp.ppo_graphed:GraphedPPO agent.actor.distribution_cfg.class_name=tailwarp.distributions:SyncFreeGaussian"
+  [fast]="agent=ppo_fast" [fast_nofriction]="agent=ppo_fast $nofric"
 )
 # JOBS: which of them, in order (default: the three options that matter between two baselines; on the CPU cg
 # and caps10 gained nothing). Every name is checked before the first job runs.
@@ -52,7 +55,7 @@ import json, sys
 from pathlib import Path
 out, robot, n, names = Path(sys.argv[1]), sys.argv[2], sys.argv[3], sys.argv[4:]
 print(f"{'option':22s} {'physics/s':>10s} {'env/s':>9s} {'physics in step ms':>19s} {'step ms':>8s} "
-      f"{'train/s':>9s} {'collect s':>9s} {'learn s':>8s}")
+      f"{'train/s':>9s} {'collect s':>9s} {'learn s':>8s} {'GPU busy':>8s}")
 for name in names:
     f = out / f"physics-{robot}-{n}-{name}.json"
     if not f.is_file():
@@ -62,6 +65,7 @@ for name in names:
     print(f"{name:22s} {d['physics_steps_per_s']:10.0f} {d['env_steps_per_s']:9.0f} "
           f"{d['step_breakdown_ms']['physics']:19.2f} {d['env_step_ms']:8.2f}", end="")
     split = d.get("train_iteration_s") or {}
-    print(f" {d['train_steps_per_s']:9.0f} {split.get('collect_s', float('nan')):9.3f} {split.get('learn_s', float('nan')):8.3f}"
-          if d.get("train_steps_per_s") else "")
+    busy = (d.get("profile") or {}).get("gpu_idle_fraction")
+    print((f" {d['train_steps_per_s']:9.0f} {split.get('collect_s', float('nan')):9.3f} {split.get('learn_s', float('nan')):8.3f}"
+           + (f" {100 * (1 - busy):7.0f}%" if busy is not None else "")) if d.get("train_steps_per_s") else "")
 PY
