@@ -57,8 +57,9 @@ bench:                 # mode=bench (tailwarp/bench.py)
   train_logger: none   # none: rsl_rl without a log folder (no logger work); tailwarp: tailwarp's runner and logger
                        # as in training (TensorBoard into a temporary folder); rsl_rl: rsl_rl's own logger (a host
                        # sync per env step), to measure what tailwarp's saves
-  profile_iterations: 0  # K > 0: K more training iterations under torch.profiler and phase timers: GPU busy
-                       # against wall time, host time per phase of rsl_rl's loop, host syncs (tailwarp/bench_profile.py)
+  profile_iterations: 0  # K > 0 (needs train_iterations > 0): after the timed training, K iterations with each phase
+                       # of rsl_rl's loop timed, K more under torch.profiler (GPU busy against wall time) and one in
+                       # torch's sync debug mode (where the host waits); tailwarp/bench_profile.py
 eval: {}               # mode=eval / play settings (tailwarp.eval, docs/evaluation.md), e.g. +eval.grid_step_Ns=25
 
 hydra:

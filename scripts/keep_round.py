@@ -4,15 +4,17 @@
 
 PACK_DIR holds what a round's call brought back (`$OUT` of scripts/gpu/train_round.sh): run-*.tgz packs
 (scripts/gpu/pack_runs.py) and packs_<k>.tar bundles of them. Every run folder in them becomes a small
-policy folder in scripts/make_zoo.py's format (policy.pt ~1.6 MB without optimizer state, config.yaml,
-manifest.json with a `zoo` block), `OUT/NAME/<task>-<robot>-seed<k>` (`-2`, `-3` ... when two runs share
-those). Then commit that folder: `git add runs/candidates/NAME && git commit`. It prints the command.
+policy folder in scripts/make_zoo.py's format (policy.pt, 1.6-1.7 MB without optimizer state, config.yaml,
+manifest.json with a `zoo` block), `<--out>/NAME/<task>-<robot>-seed<k>` (`-2`, `-3` ... when two runs share
+those). Then commit that folder: `git add runs/candidates/NAME && git commit`. It prints the command. Exit
+status 0 when every run was kept, 1 when some were not (a run without a readable checkpoint is named and
+skipped), 2 when PACK_DIR holds no pack with a run.
 
 Why: the packs come back into a git-ignored folder, and a checkout can be replaced by a fresh clone of
 what was committed. Session 32's six balance runs (360 s of H200 training each) were lost that way
 before they were judged. A candidate folder is evaluated like a shipped one
-(`mode=eval checkpoint=[runs/candidates/NAME/balance-widowx-seed0,...]`), can be shipped with
-`make_zoo.py`'s folder copied to runs/zoo/, and is a valid start (`init_from=`) for the next round. It
+(`mode=eval checkpoint=[runs/candidates/NAME/balance-widowx-seed0,...]`), is already in make_zoo.py's format
+(to ship it, copy it to `runs/zoo/<task>-<robot>/` and fill in its manifest's `zoo.note`), and is a valid start (`init_from=`) for the next round. It
 cannot resume its run (no optimizer state): keep the packs for that. Delete the folder once the round is
 judged; git history keeps it.
 """

@@ -8,8 +8,9 @@ Printed (and written as JSON to `out` when given):
 - `train_iteration_s`: rsl_rl's own split of one iteration, `collect_s` and `learn_s` (mean);
 - `step_breakdown_ms`: each part of one env step timed alone (synchronised), to see where time goes;
 - `gpu_memory_gb`: device memory in use (all allocators, from `cudaMemGetInfo`) and torch's peak;
-- `profile` (with `bench.profile_iterations=K`, else null): K more iterations profiled, GPU busy against wall
-  time and the host's time in each phase of rsl_rl's loop (tailwarp/bench_profile.py).
+- `profile` (with `bench.profile_iterations=K`, else null): after the timed training, K iterations with the host's
+  time in each phase of rsl_rl's loop, K more under torch.profiler for the GPU's busy time against the wall time,
+  and one in torch's sync debug mode for where the host waits (tailwarp/bench_profile.py).
 """
 
 from __future__ import annotations
@@ -82,7 +83,8 @@ def _gpu_memory(device: torch.device, in_use_before_gb: float) -> dict[str, floa
 def _record_iteration_times(runner) -> dict[str, list[float]]:
     """rsl_rl's own split of each PPO iteration, as it hands it to its logger: `collect_s` (acting and
     env steps) and `learn_s` (returns and the update). Host clocks without a device sync, so GPU work
-    queued during collection can land in `learn_s`; their sum is the iteration."""
+    queued during collection can land in `learn_s`; their sum is the iteration less what lies outside both
+    clocks (~0.01 s of 0.373 at 4096 worlds, session 32)."""
     times: dict[str, list[float]] = {"collect_s": [], "learn_s": []}
     log = runner.logger.log
 

@@ -5,7 +5,7 @@ rsl_rl's learn loop, per iteration: `num_steps_per_env` times `alg.act` → `env
 iterations with each of those calls wrapped, and reports per iteration (JSON block `profile`):
 - `wall_s`: the iteration, synchronised at its ends (with the phase timers only, no profiler);
 - `gpu_busy_s` / `gpu_idle_fraction` / `kernels`: from K more iterations under torch.profiler's CUDA activity
-  (every kernel of the process, those of warp's captured graphs included where CUPTI reports them), busy time as
+  (every device event of the process: kernels, copies and memsets, those of warp's captured graphs included where CUPTI reports them), busy time as
   the union of the kernels' intervals, the idle share against `wall_s` (the profiled iterations' own wall time,
   slowed by the profiler's host work, is `profiled_wall_s`); None on the CPU;
 - `phases`: for each wrapped call, `host_s` (the CPU's time inside it, no sync added: launching, Python, and
@@ -63,8 +63,7 @@ def _wrap_phases(runner, timings: dict[str, list[float]]) -> list[tuple[object, 
         @functools.wraps(inner)
         def timed(*args, _inner=inner, _name=name, **kwargs):
             t0 = time.perf_counter()
-            with torch.profiler.record_function(_name):
-                out = _inner(*args, **kwargs)
+            out = _inner(*args, **kwargs)
             timings[_name].append(time.perf_counter() - t0)
             return out
 

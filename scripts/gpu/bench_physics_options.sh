@@ -5,16 +5,16 @@
 # Newton caps 10 / 20. The shipped policies trained with the defaults (conf/sim/default.yaml); this
 # measures speed only, not whether a policy behaves the same (docs/robots.md says what the defaults buy).
 # The baseline runs first and last, so drift of the card between jobs shows.
-# Three jobs change the training side instead (set TRAIN_ITERS > 0 to time it; TRAIN_LOGGER=tailwarp as in
+# Other jobs change the training side instead (set TRAIN_ITERS > 0 to time it; TRAIN_LOGGER=tailwarp as in
 # `mode=train`): `nonan` turns off rsl_rl's check_for_nan (four host reads per env step; the env checks its
 # observations itself once per iteration), `syncfree` runs tailwarp.ppo:SyncFreePPO (rsl_rl's update without
 # its 80 host reads), `syncfree_nonan` both; `graphed` runs tailwarp.ppo_graphed:GraphedPPO (that update replayed
 # as one CUDA graph), `graphed_nonan` with check_for_nan off too; `gauss` samples actions with
 # tailwarp.distributions:SyncFreeGaussian (rsl_rl's Gaussian without torch.normal's host read per env step),
 # `fast` all three (GraphedPPO, no check_for_nan, SyncFreeGaussian; agent=ppo_fast), `fast_nofriction` that with no
-# joint frictionloss (the best case for the 400 k target at 4096 worlds; it changes the dynamics). PROFILE_ITERS=K
-# adds K profiled iterations to each job (bench.profile_iterations: GPU busy against wall time, host time per phase of
-# rsl_rl's loop, host syncs; tailwarp/bench_profile.py) and a column with the GPU's busy share. For example:
+# joint frictionloss (a case that may reach the 400 k target at 4096 worlds; it changes the dynamics). PROFILE_ITERS=K
+# (needs TRAIN_ITERS > 0) adds 2K+1 iterations to each job (bench.profile_iterations: host time per phase of rsl_rl's
+# loop, GPU busy against wall time, host syncs; tailwarp/bench_profile.py) and a column with the GPU's busy share. For example:
 #   JOBS="base nonan syncfree syncfree_nonan base_again" TRAIN_ITERS=10 TRAIN_LOGGER=tailwarp ENV_COMPILE=true ...
 # Usage (GPU machine, after `. .devkit/b/env.sh`):  OUT=$OUT ROBOT=widowx NUM_ENVS=4096 bash scripts/gpu/bench_physics_options.sh
 # On this machine's CPU (a hint only; CPU cost is per-world work, the GPU's launch count):
