@@ -83,25 +83,9 @@ if [ -n "${DRY_RUN:-}" ]; then
   printf '%s\n' "${commands[@]}"
   exit 0
 fi
-mkdir -p "$LOGS"
+. "$(dirname "${BASH_SOURCE[0]}")/lib/run_jobs.sh"
 status=0
-running=0
-for i in "${!commands[@]}"; do
-  cmd=${commands[$i]}
-  out=${cmd##*out=}
-  log="$LOGS/$(echo "$out" | tr '/' '_').log"
-  echo "[eval_zoo] $out"
-  bash -c "$cmd" > "$log" 2>&1 &
-  running=$((running + 1))
-  if [ "$running" -ge "$JOBS" ]; then
-    wait -n || { status=1; echo "[eval_zoo] a job failed; see $LOGS"; }
-    running=$((running - 1))
-  fi
-done
-while [ "$running" -gt 0 ]; do
-  wait -n || { status=1; echo "[eval_zoo] a job failed; see $LOGS"; }
-  running=$((running - 1))
-done
+run_jobs eval_zoo "$LOGS" "$JOBS" "${commands[@]}" || status=1
 if [ "$status" -eq 0 ]; then
   "$PY" scripts/plot_results.py --compare "$C" --out "$FIGURE" || status=1  # docs/figures/results-vs-paper.png from the comparisons
   # the arm's push-out difference beyond episode noise (bootstrap interval), from the 32-episode turns

@@ -45,3 +45,58 @@ def test_eval_zoo_evaluates_a_candidate_zoo_elsewhere(tmp_path):
     assert f"out={cand}/compare/aerial" in res.stdout
     assert f"+eval.aerial.angles_deg=[45,60,75,90] out={cand}/compare/aerial_eased" in res.stdout
     assert f"+eval.aerial.angles_deg=[90,97.5,105,112.5,120] out={cand}/compare/aerial_dense" in res.stdout
+
+
+def test_run_jobs_runs_every_command_and_reports_a_failure(tmp_path):
+    """scripts/lib/run_jobs.sh (eval_zoo.sh's and judge_balance_round.sh's runner): every command runs, two at a
+    time, each one's output in LOGS/<its out= path>.log, and one failure fails the whole after all have ended."""
+    logs = tmp_path / "logs"
+    script = (f". scripts/lib/run_jobs.sh; run_jobs t {logs} 2 'echo one out=a/1' 'echo two; exit 3 # out=a/2' "
+              f"'echo three out=a/3'; echo status=$?")
+    res = subprocess.run(["bash", "-c", script], cwd=REPO, capture_output=True, text=True)
+    assert "status=1" in res.stdout and "[t] a job failed" in res.stdout
+    assert sorted(p.name for p in logs.iterdir()) == ["a_1.log", "a_2.log", "a_3.log"]
+    assert (logs / "a_3.log").read_text().strip() == "three out=a/3"
+    ok = subprocess.run(["bash", "-c", f". scripts/lib/run_jobs.sh; run_jobs t {logs} 2 'true out=b'; echo status=$?"],
+                        cwd=REPO, capture_output=True, text=True)
+    assert "status=0" in ok.stdout
+
+
+def test_judge_balance_round_evaluates_each_candidate_under_three_draws_and_pairs_them(tmp_path):
+    """scripts/judge_balance_round.sh (DRY_RUN): one evaluation per candidate and seed, the walk profile of all,
+    each candidate against the shipped policy of its robot over the three draws (make zoo-eval's folders, which
+    exist), and the robots of one training seed against each other; it refuses without candidates or shipped
+    evaluations."""
+    import shutil
+
+    cands = tmp_path / "s99"
+    for robot in ("none", "widowx", "widowx-locked"):
+        for k in (0, 1):
+            (cands / f"balance-{robot}-seed{k}").mkdir(parents=True)
+            shutil.copy(REPO / "runs/zoo" / f"balance-{robot}" / "policy.pt", cands / f"balance-{robot}-seed{k}")
+    out = tmp_path / "out"
+    res = subprocess.run(["bash", "scripts/judge_balance_round.sh", str(cands), str(out)], cwd=REPO,
+                         env={**os.environ, "DRY_RUN": "1"}, capture_output=True, text=True)
+    assert res.returncode == 0, res.stderr
+    lines = res.stdout.splitlines()
+    evals = [ln for ln in lines if "mode=eval" in ln]
+    assert len(evals) == 18 and len({ln.split("out=")[1] for ln in evals}) == 18
+    assert sum("balance_walk_profile.py" in ln for ln in lines) == 1
+    compares = [ln.split()[2:] for ln in lines if "compare_balance_grids.py" in ln]
+    assert len(compares) == 6 + 6  # six against their start; per training seed widowx/none, locked/widowx, locked/none
+    outs = {ln.split("out=")[1] for ln in evals}
+    for args in compares:
+        paths = [a for a in args if a != "--also"]
+        assert len(paths) == 6  # three draws, two sides
+        for p in paths:
+            assert p in outs or (REPO / p / "metrics.json").is_file(), p
+    against_start = [a for a in compares if "runs/zoo/compare/balance_walking/widowx-locked" in a]
+    assert len(against_start) == 2 and all("runs/zoo/compare/balance_walking_seed2/widowx-locked" in a for a in against_start)
+    empty = tmp_path / "empty"
+    empty.mkdir()
+    res = subprocess.run(["bash", "scripts/judge_balance_round.sh", str(empty)], cwd=REPO,
+                         env={**os.environ, "DRY_RUN": "1"}, capture_output=True, text=True)
+    assert res.returncode == 2 and "no balance-*/policy.pt" in res.stderr
+    res = subprocess.run(["bash", "scripts/judge_balance_round.sh", str(cands)], cwd=REPO,
+                         env={**os.environ, "DRY_RUN": "1", "ZOO": str(tmp_path / "nozoo")}, capture_output=True, text=True)
+    assert res.returncode == 2 and "no shipped evaluation" in res.stderr

@@ -1,0 +1,97 @@
+#!/usr/bin/env bash
+# Judge a walking-balance round's candidates as sessions 30-31 judged theirs (docs/training.md, Plan), on the CPU.
+#   bash scripts/judge_balance_round.sh runs/candidates/NAME [OUT]      (OUT default: runs/.judge/NAME, git-ignored)
+# NAME's balance-* folders are scripts/keep_round.py's (e.g. balance-widowx-locked-seed1). For each:
+#   1. `mode=eval task=balance` (the 337-push grid at 1 m/s) under each seed of SEEDS (default "0 1 2": three draws
+#      of start-state noise; session 29: one draw moved a policy's survival by up to 3.3 points): OUT/seed<S>/<candidate>;
+#   2. scripts/balance_walk_profile.py, the walk at 0.5-3 m/s without a push: OUT/walk_profile.{json,png};
+#   3. scripts/compare_balance_grids.py, push by push and pooled over the seeds: each candidate against the shipped
+#      policy of its robot (ZOO's make zoo-eval outputs: compare/balance_walking{,_seed1,_seed2}/<robot>; the round's
+#      start), and between robots of one training seed (widowx against none, widowx-locked against widowx and none):
+#      OUT/compare.txt.
+# Logs: OUT/logs/. JOBS (default 2) evaluations side by side: ~25 min a seed for six candidates on 2 cores.
+# DRY_RUN=1 prints the commands only. ZOO (default runs/zoo), PY (default .venv/bin/python).
+set -u
+dir=${1:?usage: bash scripts/judge_balance_round.sh runs/candidates/NAME [OUT]}
+dir=${dir%/}
+out=${2:-runs/.judge/$(basename "$dir")}
+PY=${PY:-.venv/bin/python}
+JOBS=${JOBS:-2}
+SEEDS=${SEEDS:-0 1 2}
+Z=${ZOO:-runs/zoo}
+cands=()
+for c in "$dir"/balance-*/; do
+  [ -f "$c/policy.pt" ] && cands+=("${c%/}")
+done
+[ "${#cands[@]}" -gt 0 ] || { echo "[judge] error: no balance-*/policy.pt in $dir (make them with scripts/keep_round.py)" >&2; exit 2; }
+shipped() {  # the shipped evaluation of a robot under seed $2: make zoo-eval's folder
+  local d=$Z/compare/balance_walking
+  [ "$2" = 0 ] || d=${d}_seed$2
+  echo "$d/$1"
+}
+robot_of() {  # balance-widowx-locked-seed1 -> widowx-locked
+  local n=${1#balance-}
+  echo "${n%-seed*}"
+}
+for c in "${cands[@]}"; do
+  for s in $SEEDS; do
+    [ -f "$(shipped "$(robot_of "$(basename "$c")")" "$s")/metrics.json" ] || {
+      echo "[judge] error: no shipped evaluation $(shipped "$(robot_of "$(basename "$c")")" "$s")/metrics.json to compare $c with (run make zoo-eval, or set ZOO=)" >&2; exit 2; }
+  done
+done
+
+evals=()
+for s in $SEEDS; do
+  for c in "${cands[@]}"; do
+    evals+=("$PY -m tailwarp mode=eval device=cpu task=balance checkpoint=$c seed=$s out=$out/seed$s/$(basename "$c")")
+  done
+done
+labels=()
+for c in "${cands[@]}"; do labels+=("$(basename "$c")"); done
+profile="$PY scripts/balance_walk_profile.py ${cands[*]} --labels ${labels[*]} --speeds 0.5 1 1.5 2 2.5 3 --out $out/walk_profile.json --plot $out/walk_profile.png"
+
+pair() {  # pair A_FOLDER_OF_SEED B_FOLDER_OF_SEED: compare_balance_grids.py over every seed ("@" stands for the seed)
+  local a=$1 b=$2 args="" first=1 s
+  for s in $SEEDS; do
+    if [ "$first" = 1 ]; then args="${a//@/$s} ${b//@/$s}"; first=0; else args="$args --also ${a//@/$s} ${b//@/$s}"; fi
+  done
+  echo "$PY scripts/compare_balance_grids.py $args"
+}
+compares=()
+for c in "${cands[@]}"; do
+  n=$(basename "$c")
+  r=$(robot_of "$n")
+  compares+=("$n against the shipped $r|$(pair "$out/seed@/$n" "$Z/compare/balance_walking_seed@/$r")")
+done
+for c in "${cands[@]}"; do
+  n=$(basename "$c")
+  k=${n##*-seed}
+  for pr in "widowx none" "widowx-locked widowx" "widowx-locked none"; do
+    set -- $pr
+    [ "$(robot_of "$n")" = "$1" ] && [ -f "$dir/balance-$2-seed$k/policy.pt" ] &&
+      compares+=("$n against balance-$2-seed$k|$(pair "$out/seed@/$n" "$out/seed@/balance-$2-seed$k")")
+  done
+done
+# make zoo-eval's seed-0 folder is balance_walking, not balance_walking_seed0
+fix_seed0() { local t=$1; echo "${t//balance_walking_seed0/balance_walking}"; }
+
+if [ -n "${DRY_RUN:-}" ]; then
+  printf '%s\n' "${evals[@]}" "$profile"
+  for x in "${compares[@]}"; do fix_seed0 "${x#*|}"; done
+  exit 0
+fi
+. "$(dirname "${BASH_SOURCE[0]}")/lib/run_jobs.sh"
+mkdir -p "$out"
+status=0
+run_jobs judge "$out/logs" "$JOBS" "${evals[@]}" || status=1
+echo "[judge] the walk profile"
+bash -c "$profile" > "$out/logs/walk_profile.log" 2>&1 || { status=1; echo "[judge] the walk profile failed; see $out/logs/walk_profile.log"; }
+if [ "$status" -eq 0 ]; then
+  : > "$out/compare.txt"
+  for x in "${compares[@]}"; do
+    { echo "== ${x%%|*}"; bash -c "$(fix_seed0 "${x#*|}")"; echo; } >> "$out/compare.txt" 2>&1 || status=1
+  done
+  tail -n 4 "$out/logs/walk_profile.log"
+  echo "[judge] done: $out/compare.txt, $out/walk_profile.png, $out/seed*/"
+fi
+exit "$status"
