@@ -8,7 +8,7 @@ policy folder in scripts/make_zoo.py's format (policy.pt, 1.6-1.7 MB without opt
 manifest.json with a `zoo` block), `<--out>/NAME/<task>-<robot>-seed<k>` (`-2`, `-3` ... when two runs share
 those). Then commit that folder: `git add runs/candidates/NAME && git commit`. It prints the command. Exit
 status 0 when every run was kept, 1 when some were not (a run without a readable checkpoint is named and
-skipped), 2 when PACK_DIR holds no pack with a run.
+skipped), 2 when PACK_DIR holds no pack with a run or the round's folder is not empty.
 
 Why: the packs come back into a git-ignored folder, and a checkout can be replaced by a fresh clone of
 what was committed. Session 32's six balance runs (360 s of H200 training each) were lost that way
@@ -65,6 +65,9 @@ def main() -> int:
         print(f"keep_round: {args.pack_dir} is not a folder", file=sys.stderr)
         return 2
     dest_root = args.out / args.round
+    if dest_root.exists() and any(dest_root.iterdir()):
+        print(f"keep_round: {dest_root} already holds a round: choose another --round, or delete it first", file=sys.stderr)
+        return 2
     with tempfile.TemporaryDirectory() as tmp:
         runs = unpack(args.pack_dir, Path(tmp))
         if not runs:

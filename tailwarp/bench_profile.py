@@ -4,10 +4,10 @@ rsl_rl's learn loop, per iteration: `num_steps_per_env` times `alg.act` → `env
 → `logger.process_env_step`, then `alg.compute_returns`, `alg.update` and `logger.log`. This module runs K
 iterations with each of those calls wrapped, and reports per iteration (JSON block `profile`):
 - `wall_s`: the iteration, synchronised at its ends (with the phase timers only, no profiler);
-- `gpu_busy_s` / `gpu_idle_fraction` / `kernels`: from K more iterations under torch.profiler's CUDA activity
-  (every device event of the process: kernels, copies and memsets, those of warp's captured graphs included where CUPTI reports them), busy time as
-  the union of the kernels' intervals, the idle share against `wall_s` (the profiled iterations' own wall time,
-  slowed by the profiler's host work, is `profiled_wall_s`); None on the CPU;
+- `gpu_busy_s` / `gpu_idle_fraction` / `kernels`: from K more iterations under torch.profiler's CUDA activity:
+  every device event of the process (kernels, copies and memsets; those of warp's captured graphs where CUPTI
+  reports them), busy time as the union of their intervals, the idle share against `wall_s` (the profiled
+  iterations' own wall time, slowed by the profiler's host work, is `profiled_wall_s`); None on the CPU;
 - `phases`: for each wrapped call, `host_s` (the CPU's time inside it, no sync added: launching, Python, and
   waiting wherever the call reads the device) and `calls`;
 - `host_syncs`: on CUDA, the call sites torch's sync debug mode flags in one more iteration (where the CPU
@@ -37,8 +37,8 @@ PHASES = {  # name: (owner attribute path on the runner, method)
 
 
 def kernel_stats(prof) -> tuple[int, float]:
-    """(number of device kernels, seconds the device was busy: the union of their intervals) of a
-    finished torch.profiler run; (0, 0.0) when it recorded none."""
+    """(number of device events: kernels, copies, memsets; seconds the device was busy: the union of their
+    intervals) of a finished torch.profiler run; (0, 0.0) when it recorded none."""
     spans = sorted((e.time_range.start, e.time_range.end) for e in prof.events()
                    if e.device_type == torch.autograd.DeviceType.CUDA)
     busy, end = 0.0, float("-inf")

@@ -80,7 +80,10 @@ def test_keep_round_turns_a_rounds_packs_into_committable_policy_folders(tmp_pat
     assert "optimizer_state_dict" not in kept_policy
     for k, v in original["actor_state_dict"].items():
         assert torch.equal(kept_policy["actor_state_dict"][k], v), k
+    again = _keep_round(str(packs), "--round", "s99", "--out", str(out))  # a second call does not mix into the first
+    assert again.returncode == 2 and "already holds a round" in again.stderr
+    assert sorted(p.name for p in (out / "s99").iterdir()) == names
     empty = tmp_path / "empty"
     empty.mkdir()
-    none = _keep_round(str(empty), "--round", "s99", "--out", str(out))
+    none = _keep_round(str(empty), "--round", "s98", "--out", str(out))
     assert none.returncode == 2 and "no run-*.tgz pack" in none.stderr
