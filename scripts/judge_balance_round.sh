@@ -55,6 +55,7 @@ pair() {  # pair A_FOLDER_OF_SEED B_FOLDER_OF_SEED: compare_balance_grids.py ove
   for s in $SEEDS; do
     if [ "$first" = 1 ]; then args="${a//@/$s} ${b//@/$s}"; first=0; else args="$args --also ${a//@/$s} ${b//@/$s}"; fi
   done
+  args=${args//balance_walking_seed0\//balance_walking/}  # make zoo-eval's seed-0 folder has no _seed suffix (shipped())
   echo "$PY scripts/compare_balance_grids.py $args"
 }
 compares=()
@@ -72,12 +73,9 @@ for c in "${cands[@]}"; do
       compares+=("$n against balance-$2-seed$k|$(pair "$out/seed@/$n" "$out/seed@/balance-$2-seed$k")")
   done
 done
-# make zoo-eval's seed-0 folder is balance_walking, not balance_walking_seed0
-fix_seed0() { local t=$1; echo "${t//balance_walking_seed0/balance_walking}"; }
-
 if [ -n "${DRY_RUN:-}" ]; then
   printf '%s\n' "${evals[@]}" "$profile"
-  for x in "${compares[@]}"; do fix_seed0 "${x#*|}"; done
+  for x in "${compares[@]}"; do echo "${x#*|}"; done
   exit 0
 fi
 . "$(dirname "${BASH_SOURCE[0]}")/lib/run_jobs.sh"
@@ -89,7 +87,7 @@ bash -c "$profile" > "$out/logs/walk_profile.log" 2>&1 || { status=1; echo "[jud
 if [ "$status" -eq 0 ]; then
   : > "$out/compare.txt"
   for x in "${compares[@]}"; do
-    { echo "== ${x%%|*}"; bash -c "$(fix_seed0 "${x#*|}")"; echo; } >> "$out/compare.txt" 2>&1 || status=1
+    { echo "== ${x%%|*}"; bash -c "${x#*|}"; echo; } >> "$out/compare.txt" 2>&1 || status=1
   done
   tail -n 4 "$out/logs/walk_profile.log"
   echo "[judge] done: $out/compare.txt, $out/walk_profile.png, $out/seed*/"
