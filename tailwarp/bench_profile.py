@@ -7,7 +7,9 @@ iterations with each of those calls wrapped, and reports per iteration (JSON blo
 - `gpu_busy_s` / `gpu_idle_fraction` / `kernels`: from K more iterations under torch.profiler's CUDA activity:
   every device event of the process (kernels, copies and memsets; those of warp's captured graphs where CUPTI
   reports them), busy time as the union of their intervals, the idle share against `wall_s` (the profiled
-  iterations' own wall time, slowed by the profiler's host work, is `profiled_wall_s`); None on the CPU;
+  iterations' own wall time, slowed by the profiler's host work, is `profiled_wall_s`); None on the CPU.
+  A lower bound of the GPU's work: on an H200 (session 34, 4096 worlds) the intervals summed to less than physics
+  alone takes by the wall clock, so the idle share overstates how long the GPU waits for the host;
 - `phases`: for each wrapped call, `host_s` (the CPU's time inside it, no sync added: launching, Python, and
   waiting wherever the call reads the device) and `calls`;
 - `host_syncs`: on CUDA, the call sites torch's sync debug mode flags in one more iteration (where the CPU

@@ -14,7 +14,7 @@
 # `fast` all three (GraphedPPO, no check_for_nan, SyncFreeGaussian; agent=ppo_fast), `fast_nofriction` that with no
 # joint frictionloss (a case that may reach the 400 k target at 4096 worlds; it changes the dynamics). PROFILE_ITERS=K
 # (needs TRAIN_ITERS > 0) adds 2K+1 iterations to each job (bench.profile_iterations: host time per phase of rsl_rl's
-# loop, GPU busy against wall time, host syncs; tailwarp/bench_profile.py) and a column with the GPU's busy share. For example:
+# loop, GPU busy against wall time, host syncs; tailwarp/bench_profile.py) and a column with the GPU's busy share (the profiler's kernel intervals: a lower bound, session 34). For example:
 #   JOBS="base nonan syncfree syncfree_nonan base_again" TRAIN_ITERS=10 TRAIN_LOGGER=tailwarp ENV_COMPILE=true ...
 # Usage (GPU machine, after `. .devkit/b/env.sh`):  OUT=$OUT ROBOT=widowx NUM_ENVS=4096 bash scripts/gpu/bench_physics_options.sh
 # On this machine's CPU (a hint only; CPU cost is per-world work, the GPU's launch count):
