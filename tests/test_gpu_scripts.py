@@ -267,6 +267,30 @@ def test_balance_sharp_round_starts_six_runs_from_the_shipped_policies(tmp_path,
         assert cfg.agent.algorithm.class_name == "tailwarp.ppo_graphed:GraphedPPO"  # the experiment keeps the preset
         assert cfg.agent.actor.distribution_cfg.class_name == "tailwarp.distributions:SyncFreeGaussian"
         assert cfg.agent.algorithm.learning_rate == 0.0005
+    # CANDIDATES: each seed trains on from its own candidate of an earlier round (keep_round.py's folder names)
+    cands = tmp_path / "cands"
+    for r in ("none", "widowx", "widowx-locked"):
+        for k in (0, 1):
+            (cands / f"balance-{r}-seed{k}").mkdir(parents=True)
+            (cands / f"balance-{r}-seed{k}" / "manifest.json").write_text("{}")
+    env["STUB_LOG"] = str(tmp_path / "calls4.txt")
+    res = subprocess.run(["bash", str(REPO / "scripts/gpu/rounds/balance_sharp.sh")], cwd=REPO,
+                         env={**env, "CANDIDATES": str(cands)}, capture_output=True, text=True)
+    assert res.returncode == 0, res.stderr
+    starts = set()
+    for call in (tmp_path / "calls4.txt").read_text().splitlines():
+        opts = dict(a.split("=", 1) for a in call.split()[call.split().index("tailwarp") + 1:])
+        robot = opts["robot"] + ("-locked" if opts.get("robot.arm_locked") == "true" else "")
+        assert opts["init_from"] == str(cands / f"balance-{robot}-seed{opts['seed']}")
+        starts.add(opts["init_from"])
+    assert len(starts) == 6
+    # a round missing one candidate refuses before anything runs
+    (cands / "balance-widowx-seed1" / "manifest.json").unlink()
+    env["STUB_LOG"] = str(tmp_path / "calls5.txt")
+    res = subprocess.run(["bash", str(REPO / "scripts/gpu/rounds/balance_sharp.sh")], cwd=REPO,
+                         env={**env, "CANDIDATES": str(cands)}, capture_output=True, text=True)
+    assert res.returncode == 2 and "balance-widowx-seed1" in res.stderr
+    assert not (tmp_path / "calls5.txt").exists()
 
 
 def _bench_stub_env(tmp_path):

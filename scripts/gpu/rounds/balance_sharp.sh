@@ -14,6 +14,8 @@
 # noise from the same start. Since session 32 the locked arm has a seed-1 run too (six runs; issue 7 asks for more
 # than one seed of the locked-arm controls). Run roots runs_balsharp (seed 0) and runs_balsharp_b (seed 1), git-ignored.
 # ZOO: the folder of starts (default runs/zoo; any made by scripts/make_zoo.py --zoo DIR); NUM_ENVS as train_round.sh.
+# CANDIDATES=runs/candidates/NAME instead: each seed trains on from its own run of an earlier round (scripts/keep_round.py's
+# balance-<robot>-seed<k> folders), seed 1 from seed 1's. It travels with the working tree (~10 MB; no .gpu_starts needed).
 # EXTRA: more overrides for every job, comma-separated (e.g. EXTRA=agent=ppo_fast: rsl_rl's update as one CUDA
 # graph and no host reads, the same numbers, 1.48x one run's training on an H200 in session 32).
 # When the call returns, keep its policies in git before anything else (session 32 lost its six runs with the checkout):
@@ -21,14 +23,21 @@
 set -eu
 here=$(cd "$(dirname "${BASH_SOURCE[0]}")" && pwd)
 Z=${ZOO:-runs/zoo}
+C=${CANDIDATES:-}
 B="experiment=balance_sharp_walk,spread_episode_starts=true,env_compile=true,init_curriculum=checkpoint${EXTRA:+,$EXTRA}"
-for start in balance-none balance-widowx balance-widowx-locked; do
-  [ -f "$Z/$start/manifest.json" ] || { echo "[balance_sharp] error: no shipped policy $Z/$start (manifest.json missing); run from the project root or set ZOO=" >&2; exit 2; }
+start() {  # start ROBOT SEED: the policy a job trains on from
+  if [ -n "$C" ]; then echo "$C/balance-$1-seed$2"; else echo "$Z/balance-$1"; fi
+}
+for r in none widowx widowx-locked; do
+  for k in 0 1; do
+    s=$(start "$r" "$k")
+    [ -f "$s/manifest.json" ] || { echo "[balance_sharp] error: no shipped policy $s (manifest.json missing); run from the project root or set ZOO= (or CANDIDATES=)" >&2; exit 2; }
+  done
 done
 NUM_ENVS=${NUM_ENVS:-4096} exec bash "$here/../train_round.sh" \
-  "balance:none:1:3000:$B,run_root=runs_balsharp,seed=0,init_from=$Z/balance-none" \
-  "balance:widowx:1:3000:$B,run_root=runs_balsharp,seed=0,init_from=$Z/balance-widowx" \
-  "balance:widowx:1:3000:$B,run_root=runs_balsharp,seed=0,robot.arm_locked=true,init_from=$Z/balance-widowx-locked" \
-  "balance:none:1:3000:$B,run_root=runs_balsharp_b,seed=1,init_from=$Z/balance-none" \
-  "balance:widowx:1:3000:$B,run_root=runs_balsharp_b,seed=1,init_from=$Z/balance-widowx" \
-  "balance:widowx:1:3000:$B,run_root=runs_balsharp_b,seed=1,robot.arm_locked=true,init_from=$Z/balance-widowx-locked"
+  "balance:none:1:3000:$B,run_root=runs_balsharp,seed=0,init_from=$(start none 0)" \
+  "balance:widowx:1:3000:$B,run_root=runs_balsharp,seed=0,init_from=$(start widowx 0)" \
+  "balance:widowx:1:3000:$B,run_root=runs_balsharp,seed=0,robot.arm_locked=true,init_from=$(start widowx-locked 0)" \
+  "balance:none:1:3000:$B,run_root=runs_balsharp_b,seed=1,init_from=$(start none 1)" \
+  "balance:widowx:1:3000:$B,run_root=runs_balsharp_b,seed=1,init_from=$(start widowx 1)" \
+  "balance:widowx:1:3000:$B,run_root=runs_balsharp_b,seed=1,robot.arm_locked=true,init_from=$(start widowx-locked 1)"
