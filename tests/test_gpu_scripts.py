@@ -248,7 +248,7 @@ def test_balance_sharp_round_starts_six_runs_from_the_shipped_policies(tmp_path,
     env["STUB_LOG"] = str(tmp_path / "calls2.txt")
     res = subprocess.run(["bash", str(REPO / "scripts/gpu/rounds/balance_sharp.sh")], cwd=REPO,
                          env={**env, "ZOO": str(tmp_path / "nozoo")}, capture_output=True, text=True)
-    assert res.returncode == 2 and "no shipped policy" in res.stderr and "balance-none" in res.stderr
+    assert res.returncode == 2 and "shipped policy (ZOO=" in res.stderr and "balance-none" in res.stderr
     assert not (tmp_path / "calls2.txt").exists()
     # EXTRA adds overrides to every job
     env["STUB_LOG"] = str(tmp_path / "calls3.txt")
@@ -289,7 +289,7 @@ def test_balance_sharp_round_starts_six_runs_from_the_shipped_policies(tmp_path,
     env["STUB_LOG"] = str(tmp_path / "calls5.txt")
     res = subprocess.run(["bash", str(REPO / "scripts/gpu/rounds/balance_sharp.sh")], cwd=REPO,
                          env={**env, "CANDIDATES": str(cands)}, capture_output=True, text=True)
-    assert res.returncode == 2 and "balance-widowx-seed1" in res.stderr
+    assert res.returncode == 2 and "balance-widowx-seed1" in res.stderr and "candidate (CANDIDATES=" in res.stderr
     assert not (tmp_path / "calls5.txt").exists()
 
 

@@ -31,7 +31,8 @@ start() {  # start ROBOT SEED: the policy a job trains on from
 for r in none widowx widowx-locked; do
   for k in 0 1; do
     s=$(start "$r" "$k")
-    [ -f "$s/manifest.json" ] || { echo "[balance_sharp] error: no shipped policy $s (manifest.json missing); run from the project root or set ZOO= (or CANDIDATES=)" >&2; exit 2; }
+    if [ -n "$C" ]; then what="candidate (CANDIDATES=$C)"; else what="shipped policy (ZOO=$Z)"; fi
+    [ -f "$s/manifest.json" ] || { echo "[balance_sharp] error: no start $s: its $what has no manifest.json; run from the project root or set ZOO= (or CANDIDATES=)" >&2; exit 2; }
   done
 done
 NUM_ENVS=${NUM_ENVS:-4096} exec bash "$here/../train_round.sh" \
