@@ -2,16 +2,16 @@ mode: train
 device: cuda
 num_envs: 4096
 max_iterations: 3000
-time_budget_s: 360.0
-time_deadline_unix: 1797375772.0
+time_budget_s: 260.0
+time_deadline_unix: 1797398615.0
 env_compile: true
 arm_std_max: null
 spread_episode_starts: true
 seed: 0
 run_root: /work/main/runs_balsharp
-init_from: .gpu_starts/balance-widowx
+init_from: null
 init_curriculum: checkpoint
-resume: false
+resume: true
 checkpoint: null
 out: null
 eval: {}
@@ -19,6 +19,7 @@ bench:
   steps: 200
   train_iterations: 5
   train_logger: none
+  profile_iterations: 0
 robot:
   name: widowx
   arm_locked: false
@@ -230,7 +231,7 @@ agent:
     critic:
     - critic
   algorithm:
-    class_name: PPO
+    class_name: tailwarp.ppo_graphed:GraphedPPO
     num_learning_epochs: 5
     num_mini_batches: 4
     clip_param: 0.2
@@ -259,7 +260,7 @@ agent:
     activation: elu
     obs_normalization: true
     distribution_cfg:
-      class_name: GaussianDistribution
+      class_name: tailwarp.distributions:SyncFreeGaussian
       init_std: 1.0
       std_range:
       - 1.0e-06
@@ -277,7 +278,7 @@ agent:
     distribution_cfg: null
   logger: tensorboard
   run_name: null
-  check_for_nan: true
+  check_for_nan: false
   torch_compile_mode: null
 sim:
   timestep: 0.005
