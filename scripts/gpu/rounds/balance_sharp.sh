@@ -28,10 +28,10 @@ B="experiment=balance_sharp_walk,spread_episode_starts=true,env_compile=true,ini
 start() {  # start ROBOT SEED: the policy a job trains on from
   if [ -n "$C" ]; then echo "$C/balance-$1-seed$2"; else echo "$Z/balance-$1"; fi
 }
+if [ -n "$C" ]; then what="candidate (CANDIDATES=$C)"; else what="shipped policy (ZOO=$Z)"; fi
 for r in none widowx widowx-locked; do
   for k in 0 1; do
     s=$(start "$r" "$k")
-    if [ -n "$C" ]; then what="candidate (CANDIDATES=$C)"; else what="shipped policy (ZOO=$Z)"; fi
     [ -f "$s/manifest.json" ] || { echo "[balance_sharp] error: no start $s: its $what has no manifest.json; run from the project root or set ZOO= (or CANDIDATES=)" >&2; exit 2; }
   done
 done
