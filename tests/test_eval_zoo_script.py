@@ -100,3 +100,31 @@ def test_judge_balance_round_evaluates_each_candidate_under_three_draws_and_pair
     res = subprocess.run(["bash", "scripts/judge_balance_round.sh", str(cands)], cwd=REPO,
                          env={**os.environ, "DRY_RUN": "1", "ZOO": str(tmp_path / "nozoo")}, capture_output=True, text=True)
     assert res.returncode == 2 and "no shipped evaluation" in res.stderr
+
+
+def test_shipped_comparisons_pairs_every_pulse_over_three_draws_and_against_the_old_walkers():
+    """scripts/shipped_comparisons.sh: for each pulse the robots against each other and each robot against its old
+    walker, pooled over three draws, then the spread, held and frozen evaluations; run on make zoo-eval's folder
+    against itself, every old-against-new test finds no push that only one side survived."""
+    compare = "runs/zoo/compare"
+    dry = subprocess.run(["bash", "scripts/shipped_comparisons.sh", compare, compare, "old", "new"], cwd=REPO,
+                         env={**os.environ, "DRY_RUN": "1"}, capture_output=True, text=True)
+    assert dry.returncode == 0, dry.stderr
+    cmds = dry.stdout.splitlines()
+    assert len(cmds) == 3 * 6 + 4
+    for cmd in cmds:
+        paths = [a for a in cmd.split()[2:] if a != "--also"]
+        assert len(paths) in (2, 6), cmd
+        for p in paths:
+            assert (REPO / p / "metrics.json").is_file(), p
+    res = subprocess.run(["bash", "scripts/shipped_comparisons.sh", compare, compare, "old", "new"], cwd=REPO,
+                         capture_output=True, text=True)
+    assert res.returncode == 0, res.stderr
+    sections = res.stdout.split("\n### ")[1:]
+    assert len(sections) == len(cmds)
+    against_old = [s for s in sections if "old shipped (A) against new (B)" in s]
+    assert len(against_old) == 9
+    for s in against_old:
+        whole = next(ln for ln in s.splitlines() if ln.startswith("| whole grid"))
+        cells = [c.strip() for c in whole.strip("|").split("|")]
+        assert cells[1] == "1011" and cells[4] == cells[5] == "0" and cells[2] == cells[3], whole
