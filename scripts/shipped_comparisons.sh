@@ -1,6 +1,7 @@
 #!/usr/bin/env bash
-# The walking walkers' comparisons after shipping new ones, push by push (what sessions 35-36 wrote as
-# docs/results/<round>/shipped_comparisons.md), on the CPU in seconds from make zoo-eval's outputs:
+# A round's walkers against each other and against the shipped ones they would replace (or have replaced), push by
+# push (what session 35 wrote as docs/results/balance-sharp-gpu-session34/shipped_comparisons.md, session 36 as
+# docs/results/balance-sharp-gpu-session35/comparisons_seed0.md), on the CPU in seconds from make zoo-eval's outputs:
 #   bash scripts/shipped_comparisons.sh NEW OLD "OLD_NAME" "NEW_NAME" > shipped_comparisons.md
 # NEW: the compare folder of the walkers being shipped (e.g. a git worktree's runs/zoo/compare after its walking
 #      evaluations; scripts/eval_zoo.sh's balance_walking* folders); OLD: the same folders of the walkers they replace
@@ -8,7 +9,8 @@
 #      (e.g. "session 34's" "session 35's").
 # Written: for each pulse (0.1 s, the task's own; 0.3 s; 0.5 s), pooled over the three draws (seeds 0-2), the robots
 # against each other within NEW (bare / WidowX, WidowX / locked arm, bare / locked arm) and each robot's NEW against its
-# OLD; then NEW's spread push times (bare / WidowX, WidowX / locked) and the WidowX against its arm held and frozen.
+# OLD; then NEW's spread push times (bare / WidowX, WidowX / locked; each robot against its OLD) and the WidowX
+# against its arm held and frozen.
 # scripts/compare_balance_grids.py does each test (McNemar exact p). DRY_RUN=1 prints the commands only. PY as elsewhere.
 set -u
 new=${1:?usage: bash scripts/shipped_comparisons.sh NEW_COMPARE OLD_COMPARE OLD_NAME NEW_NAME}
@@ -42,6 +44,9 @@ done
 sp=$new/balance_walking_spread
 sections+=("the 1 m/s grid, spread push times: bare (A) against WidowX (B)|$PY scripts/compare_balance_grids.py $sp/none $sp/widowx")
 sections+=("the 1 m/s grid, spread push times: WidowX (A) against locked (B)|$PY scripts/compare_balance_grids.py $sp/widowx $sp/widowx-locked")
+for r in none widowx widowx-locked; do
+  sections+=("the 1 m/s grid, spread push times: $r, $old_name shipped (A) against $new_name (B), one draw|$PY scripts/compare_balance_grids.py $old/balance_walking_spread/$r $sp/$r")
+done
 sections+=("WidowX (A) against the same policy with its arm held at the nominal pose (B)|$PY scripts/compare_balance_grids.py $new/balance_walking/widowx $new/balance_walking_held_arm")
 sections+=("WidowX (A) against the same policy with its arm frozen at the push (B)|$PY scripts/compare_balance_grids.py $new/balance_walking/widowx $new/balance_walking_frozen_arm")
 if [ -n "${DRY_RUN:-}" ]; then

@@ -111,7 +111,7 @@ def test_shipped_comparisons_pairs_every_pulse_over_three_draws_and_against_the_
                          env={**os.environ, "DRY_RUN": "1"}, capture_output=True, text=True)
     assert dry.returncode == 0, dry.stderr
     cmds = dry.stdout.splitlines()
-    assert len(cmds) == 3 * 6 + 4
+    assert len(cmds) == 3 * 6 + 2 + 3 + 2
     for cmd in cmds:
         paths = [a for a in cmd.split()[2:] if a != "--also"]
         assert len(paths) in (2, 6), cmd
@@ -123,8 +123,9 @@ def test_shipped_comparisons_pairs_every_pulse_over_three_draws_and_against_the_
     sections = res.stdout.split("\n### ")[1:]
     assert len(sections) == len(cmds)
     against_old = [s for s in sections if "old shipped (A) against new (B)" in s]
-    assert len(against_old) == 9
+    assert len(against_old) == 9 + 3  # three pulses over three draws; the spread push times, one draw
     for s in against_old:
         whole = next(ln for ln in s.splitlines() if ln.startswith("| whole grid"))
         cells = [c.strip() for c in whole.strip("|").split("|")]
-        assert cells[1] == "1011" and cells[4] == cells[5] == "0" and cells[2] == cells[3], whole
+        pushes = "337" if "spread" in s.splitlines()[0] else "1011"
+        assert cells[1] == pushes and cells[4] == cells[5] == "0" and cells[2] == cells[3], whole

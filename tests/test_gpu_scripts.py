@@ -284,6 +284,25 @@ def test_balance_sharp_round_starts_six_runs_from_the_shipped_policies(tmp_path,
         assert opts["init_from"] == str(cands / f"balance-{robot}-seed{opts['seed']}")
         starts.add(opts["init_from"])
     assert len(starts) == 6
+    # CANDIDATES_<robot>: that robot's seeds start from another round's folder, the others from CANDIDATES
+    other = tmp_path / "other"
+    for k in (0, 1):
+        (other / f"balance-none-seed{k}").mkdir(parents=True)
+        (other / f"balance-none-seed{k}" / "manifest.json").write_text("{}")
+    env["STUB_LOG"] = str(tmp_path / "calls6.txt")
+    res = subprocess.run(["bash", str(REPO / "scripts/gpu/rounds/balance_sharp.sh")], cwd=REPO,
+                         env={**env, "CANDIDATES": str(cands), "CANDIDATES_none": str(other)}, capture_output=True, text=True)
+    assert res.returncode == 0, res.stderr
+    for call in (tmp_path / "calls6.txt").read_text().splitlines():
+        opts = dict(a.split("=", 1) for a in call.split()[call.split().index("tailwarp") + 1:])
+        robot = opts["robot"] + ("-locked" if opts.get("robot.arm_locked") == "true" else "")
+        assert opts["init_from"] == str((other if robot == "none" else cands) / f"balance-{robot}-seed{opts['seed']}")
+    env["STUB_LOG"] = str(tmp_path / "calls7.txt")
+    res = subprocess.run(["bash", str(REPO / "scripts/gpu/rounds/balance_sharp.sh")], cwd=REPO,
+                         env={**env, "CANDIDATES": str(cands), "CANDIDATES_widowx_locked": str(other)},
+                         capture_output=True, text=True)
+    assert res.returncode == 2 and "CANDIDATES_widowx_locked=" in res.stderr and "balance-widowx-locked-seed0" in res.stderr
+    assert not (tmp_path / "calls7.txt").exists()
     # a round missing one candidate refuses before anything runs
     (cands / "balance-widowx-seed1" / "manifest.json").unlink()
     env["STUB_LOG"] = str(tmp_path / "calls5.txt")

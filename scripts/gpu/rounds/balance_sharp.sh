@@ -16,6 +16,9 @@
 # ZOO: the folder of starts (default runs/zoo; any made by scripts/make_zoo.py --zoo DIR); NUM_ENVS as train_round.sh.
 # CANDIDATES=runs/candidates/NAME instead: each seed trains on from its own run of an earlier round (scripts/keep_round.py's
 # balance-<robot>-seed<k> folders), seed 1 from seed 1's. It travels with the working tree (~10 MB; no .gpu_starts needed).
+# CANDIDATES_none / CANDIDATES_widowx / CANDIDATES_widowx_locked: that robot's round folder instead (e.g. session 36:
+# the bare runs of session 35 stand still at 2.5-3 m/s, so the bare seeds may start from session 34's round while the arm
+# runs go on from session 35's; `git checkout 5dcd224 -- runs/candidates/s34-balance` brings that folder back).
 # EXTRA: more overrides for every job, comma-separated (e.g. EXTRA=agent=ppo_fast: rsl_rl's update as one CUDA
 # graph and no host reads, the same numbers, 1.48x one run's training on an H200 in session 32).
 # When the call returns, keep its policies in git before anything else (session 32 lost its six runs with the checkout):
@@ -23,13 +26,20 @@
 set -eu
 here=$(cd "$(dirname "${BASH_SOURCE[0]}")" && pwd)
 Z=${ZOO:-runs/zoo}
-C=${CANDIDATES:-}
 B="experiment=balance_sharp_walk,spread_episode_starts=true,env_compile=true,init_curriculum=checkpoint${EXTRA:+,$EXTRA}"
-start() {  # start ROBOT SEED: the policy a job trains on from
-  if [ -n "$C" ]; then echo "$C/balance-$1-seed$2"; else echo "$Z/balance-$1"; fi
+cands_var() {  # cands_var ROBOT: the variable naming its round folder, CANDIDATES_<robot> if set, else CANDIDATES
+  local v="CANDIDATES_${1//-/_}"
+  if [ -n "${!v:-}" ]; then echo "$v"; else echo CANDIDATES; fi
 }
-if [ -n "$C" ]; then what="candidate (CANDIDATES=$C)"; else what="shipped policy (ZOO=$Z)"; fi
+start() {  # start ROBOT SEED: the policy a job trains on from
+  local v c
+  v=$(cands_var "$1")
+  c=${!v:-}
+  if [ -n "$c" ]; then echo "$c/balance-$1-seed$2"; else echo "$Z/balance-$1"; fi
+}
 for r in none widowx widowx-locked; do
+  v=$(cands_var "$r")
+  if [ -n "${!v:-}" ]; then what="candidate ($v=${!v})"; else what="shipped policy (ZOO=$Z)"; fi
   for k in 0 1; do
     s=$(start "$r" "$k")
     [ -f "$s/manifest.json" ] || { echo "[balance_sharp] error: no start $s: its $what has no manifest.json; run from the project root or set ZOO= (or CANDIDATES=)" >&2; exit 2; }
