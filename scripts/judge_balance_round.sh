@@ -50,19 +50,13 @@ labels=()
 for c in "${cands[@]}"; do labels+=("$(basename "$c")"); done
 profile="$PY scripts/balance_walk_profile.py ${cands[*]} --labels ${labels[*]} --speeds 0.5 1 1.5 2 2.5 3 --out $out/walk_profile.json --plot $out/walk_profile.png"
 
-pair() {  # pair A_FOLDER_OF_SEED B_FOLDER_OF_SEED: compare_balance_grids.py over every seed ("@" stands for the seed)
-  local a=$1 b=$2 args="" first=1 s
-  for s in $SEEDS; do
-    if [ "$first" = 1 ]; then args="${a//@/$s} ${b//@/$s}"; first=0; else args="$args --also ${a//@/$s} ${b//@/$s}"; fi
-  done
-  args=${args//balance_walking_seed0\//balance_walking/}  # make zoo-eval's seed-0 folder has no _seed suffix (shipped())
-  echo "$PY scripts/compare_balance_grids.py $args"
-}
+. "$(dirname "${BASH_SOURCE[0]}")/lib/pooled_compare.sh"
+pair() { pooled_compare "$SEEDS" "$1" "$2"; }  # pair A B: over every seed ("@" the seed, "%" the zoo-eval suffix)
 compares=()
 for c in "${cands[@]}"; do
   n=$(basename "$c")
   r=$(robot_of "$n")
-  compares+=("$n against the shipped $r|$(pair "$out/seed@/$n" "$Z/compare/balance_walking_seed@/$r")")
+  compares+=("$n against the shipped $r|$(pair "$out/seed@/$n" "$Z/compare/balance_walking%/$r")")
 done
 for c in "${cands[@]}"; do
   n=$(basename "$c")

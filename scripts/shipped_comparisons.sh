@@ -21,14 +21,9 @@ new=${new%/}
 old=${old%/}
 PY=${PY:-.venv/bin/python}
 label() { case $1 in none) echo bare ;; widowx) echo WidowX ;; widowx-locked) echo "locked arm" ;; esac; }
-draws() {  # draws ROOT BASE ROBOT: the three draws' folders of one robot, as compare_balance_grids.py's arguments
-  echo "$1/$2/$3" "$1/${2}_seed1/$3" "$1/${2}_seed2/$3"
-}
-three() {  # three ROOT_A BASE ROBOT_A ROOT_B ROBOT_B: A's and B's three draws, paired draw by draw with --also
-  local a b
-  read -r -a a <<< "$(draws "$1" "$2" "$3")"
-  read -r -a b <<< "$(draws "$4" "$2" "$5")"
-  echo "$PY scripts/compare_balance_grids.py ${a[0]} ${b[0]} --also ${a[1]} ${b[1]} --also ${a[2]} ${b[2]}"
+. "$(dirname "${BASH_SOURCE[0]}")/lib/pooled_compare.sh"
+three() {  # three ROOT_A BASE ROBOT_A ROOT_B ROBOT_B: A's and B's three draws (seeds 0-2), paired draw by draw
+  pooled_compare "0 1 2" "$1/${2}%/$3" "$4/${2}%/$5"
 }
 sections=()
 for pulse in 0.1 0.3 0.5; do

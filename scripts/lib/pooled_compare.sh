@@ -1,0 +1,14 @@
+# Sourced by scripts/judge_balance_round.sh and scripts/shipped_comparisons.sh.
+# pooled_compare "SEEDS" A B: the compare_balance_grids.py command that pools A against B over every seed of SEEDS,
+# one --also pair a seed. In A and B "@" stands for the seed and "%" for make zoo-eval's folder suffix of that seed
+# ("" for seed 0, "_seed<k>" otherwise): runs/zoo/compare/balance_walking%/none -> balance_walking/none, balance_walking_seed1/none.
+pooled_compare() {
+  local seeds=$1 a=$2 b=$3 args="" s x y suffix
+  for s in $seeds; do
+    suffix=""; [ "$s" = 0 ] || suffix="_seed$s"
+    x=${a//@/$s}; x=${x//"%"/$suffix}
+    y=${b//@/$s}; y=${y//"%"/$suffix}
+    if [ -z "$args" ]; then args="$x $y"; else args="$args --also $x $y"; fi
+  done
+  echo "${PY:-.venv/bin/python} scripts/compare_balance_grids.py $args"
+}
