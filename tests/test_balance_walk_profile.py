@@ -38,7 +38,7 @@ def test_a_shipped_walking_policy_walks_faster_when_commanded_faster(tmp_path):
     rows = json.loads(out.read_text())["results"][0]["rows"]
     slow, fast = (r["walked_1.5s"]["median"] for r in rows)
     assert rows[0]["fell"] == rows[1]["fell"] == 0
-    assert 0.2 < slow < 0.8 and 1.4 < fast < 2.2  # shipped (session 34's): 0.38 / 1.86 m/s at 0.5 / 2 m/s after 4.5 s (balance_walk_profile.py, 16 worlds)
+    assert 0.2 < slow < 0.8 and 1.4 < fast < 2.2  # shipped (session 35's): 0.34 / 1.89 m/s at 0.5 / 2 m/s after 4.5 s (balance_walk_profile.py, 16 worlds)
     assert (tmp_path / "p.png").stat().st_size > 10_000
     wp.main(["--from-json", str(out), "--plot", str(tmp_path / "q.png"), "--panels", "widowx"])  # again from the file
     assert (tmp_path / "q.png").stat().st_size > 10_000

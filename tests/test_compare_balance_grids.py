@@ -52,7 +52,7 @@ def test_the_shipped_walking_widowx_loses_pushes_with_its_arm_frozen(capsys):
     a, b = COMPARE / "balance_walking" / "widowx", COMPARE / "balance_walking_frozen_arm"
     whole = cg.compare(cg.load_grid(a), cg.load_grid(b))[0]
     assert whole["pushes"] == 337 and whole["a"] > whole["b"] and whole["only_a"] > whole["only_b"]
-    assert np.isclose(whole["a"] / 337, 0.496, atol=0.001)  # README: 49.6 % (session 34's walker, shipped in session 35)
+    assert np.isclose(whole["a"] / 337, 0.490, atol=0.001)  # README: 49.0 % (session 35's walker, shipped in session 37)
     cg.main([str(a), str(b)])
     assert "| whole grid | 337 |" in capsys.readouterr().out
 

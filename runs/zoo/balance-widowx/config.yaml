@@ -2,8 +2,8 @@ mode: train
 device: cuda
 num_envs: 4096
 max_iterations: 3000
-time_budget_s: 260.0
-time_deadline_unix: 1797398615.0
+time_budget_s: 370.0
+time_deadline_unix: 1797408575.0
 env_compile: true
 arm_std_max: null
 spread_episode_starts: true
