@@ -37,7 +37,7 @@ def fake_env(n: int = 2, nu: int = 18, arm: bool = True, **state):
         rot=torch.eye(3).expand(n, 3, 3).clone(), base_yaw=torch.zeros(n), tilt_rad=torch.zeros(n),
         joint_pos=torch.zeros(n, nu), joint_vel=torch.zeros(n, nu), torque=torch.zeros(n, nu),
         foot_pos_w=torch.zeros(n, 4, 3), foot_contact=torch.ones(n, 4, dtype=torch.bool),
-        nonfoot_contact=torch.zeros(n, dtype=torch.bool),
+        nonfoot_contact=torch.zeros(n, dtype=torch.bool), trunk_contact=torch.zeros(n, dtype=torch.bool),
     )
     defaults.update(state)
     return SimpleNamespace(

@@ -246,6 +246,7 @@ def test_mode_eval_fresh_policy_writes_every_file(tmp_path, compose_cfg, task):
         assert all(set(g) == {"impulse_Ns", "survived"} for g in m["grid"])
         assert 0.0 <= m["survival_rate"] <= 1.0
         assert "impulse_pulse_s" not in md  # the task's own pulse: the records stay as they were
+        assert "fall_rules" not in md and "fall_rules" not in m  # the task's own fall rules: likewise
 
 
 def test_a_balance_evaluation_with_another_pulse_length_says_so(tmp_path, compose_cfg):
@@ -258,6 +259,38 @@ def test_a_balance_evaluation_with_another_pulse_length_says_so(tmp_path, compos
     out = run_eval(cfg, {"balance": {**SMALL["balance"], "window_s": 0.5}})
     assert '"impulse_pulse_s": 0.3' in (out / "results.md").read_text()
     assert json.loads((out / "metrics.json").read_text())["impulse_pulse_s"] == pytest.approx(0.3)
+
+
+def test_a_balance_evaluation_with_the_trunk_fall_rule_says_so_and_survives_every_push_the_strict_rule_does(
+        tmp_path, compose_cfg):
+    """With `task.terminations.body_contact.fn=trunk_ground_contact` a thigh, shank or arm on the floor is no
+    longer a fall: the records name the rules, and (deterministic actions, the same start noise) every grid
+    point survived under the task's rule is survived under the narrower one."""
+    from tailwarp.eval import run_eval
+
+    settings = {"balance": {**SMALL["balance"], "window_s": 1.0}}
+    strict = compose_cfg("task=balance", "robot=none", "device=cpu", "mode=eval", f"out={tmp_path / 'strict'}")
+    ckpt = str(fresh_checkpoint(strict, tmp_path / "run" / "model_0.pt"))
+    strict.checkpoint = ckpt
+    narrow = compose_cfg("task=balance", "robot=none", "device=cpu", "mode=eval", f"out={tmp_path / 'trunk'}",
+                         "task.terminations.body_contact.fn=trunk_ground_contact")
+    narrow.checkpoint = ckpt
+    a = json.loads((run_eval(strict, settings) / "metrics.json").read_text())
+    b = json.loads((run_eval(narrow, settings) / "metrics.json").read_text())
+    assert "fall_rules" not in a
+    assert b["fall_rules"] == {"body_contact": "trunk_ground_contact()", "tilt": "tilt_beyond(max_deg=75.0)"}
+    assert "not the task's own fall rules" in (tmp_path / "trunk" / "results.md").read_text()
+    assert [g["impulse_Ns"] for g in a["grid"]] == [g["impulse_Ns"] for g in b["grid"]]
+    assert all(gb["survived"] for ga, gb in zip(a["grid"], b["grid"]) if ga["survived"])
+
+
+def test_fall_rules_name_every_failure_rule_but_the_time_out():
+    from tailwarp.eval.evaluate import fall_rules, task_fall_rules
+
+    assert task_fall_rules("balance") == {"body_contact": "nonfoot_ground_contact()", "tilt": "tilt_beyond(max_deg=75.0)"}
+    assert "smoothness" not in task_fall_rules("aerial")  # constraint rules are off in evaluation
+    assert fall_rules({"t": {"fn": "episode_time_out", "time_out": True}, "off": None,
+                       "low": {"fn": "base_below", "params": {"min_height_m": 0.1}}}) == {"low": "base_below(min_height_m=0.1)"}
 
 
 def test_the_recorded_pulse_is_the_one_applied():

@@ -354,3 +354,33 @@ def test_off_path_braking_window_pays_only_that_long_after_the_command():
     env.com = SimpleNamespace(vel_w=vel, acc_w=acc, valid=torch.ones(3, dtype=torch.bool))
     assert r("off_path_braking", env, window_s=0.6).tolist() == pytest.approx([1.0, 1.0, 0.0])
     assert r("off_path_braking", env).tolist() == pytest.approx([1.0, 1.0, 1.0])
+
+
+def test_trunk_contact_counts_only_the_trunk_body_and_valid_touching_pairs():
+    """derive_state on a hand-built contact pool: a shank or an arm link on the floor is a non-foot contact
+    but not a trunk contact; the trunk box is both; a pool entry past `valid` counts for nothing."""
+    from tailwarp.state import derive_state
+
+    n, floor, trunk, shank, foot, arm = 4, 0, 1, 4, 5, 20
+    ngeom = 25
+    foot_of_geom = torch.full((ngeom,), -1, dtype=torch.long)
+    foot_ids = torch.tensor([5, 9, 13, 17])
+    foot_of_geom[foot_ids] = torch.arange(4)
+    trunk_of_geom = torch.zeros(ngeom, dtype=torch.bool)
+    trunk_of_geom[trunk] = True
+    # world 0: trunk-floor; world 1: shank-floor and (floor listed second) arm-floor; world 2: a foot;
+    # world 3: a trunk-floor entry that is not valid (past nacon)
+    g1 = torch.tensor([trunk, floor, arm, floor, trunk])
+    g2 = torch.tensor([floor, shank, floor, foot, floor])
+    world = torch.tensor([0, 1, 1, 2, 3])
+    valid = torch.tensor([True, True, True, True, False])
+    qpos = torch.zeros(n, 7 + 12)
+    qpos[:, 3] = 1.0
+    out = derive_state(qpos, torch.zeros(n, 6 + 12), torch.zeros(n, ngeom, 3), torch.arange(7, 19), torch.arange(6, 18),
+                       foot_ids, g1, g2, world, valid, foot_of_geom, trunk_of_geom, floor, n)
+    foot_contact, nonfoot, trunk_contact = out[-3:]
+    assert trunk_contact.tolist() == [True, False, False, False]
+    assert nonfoot.tolist() == [True, True, False, False]
+    assert foot_contact[2].tolist() == [True, False, False, False] and not foot_contact[[0, 1, 3]].any()
+    env = fake_env(n=2, trunk_contact=torch.tensor([False, True]), nonfoot_contact=torch.tensor([True, True]))
+    assert get_term("termination", "trunk_ground_contact")(env).tolist() == [False, True]

@@ -99,6 +99,24 @@ def applied_pulse_s(duration_s, control_dt_s: float) -> float | None:
     return round(max(1, int(round(float(duration_s) / control_dt_s))) * control_dt_s, 9)
 
 
+def fall_rules(terminations) -> dict[str, str]:
+    """``{name: "fn(param=value, ...)"}`` of the rules that count as a failure (every non-null termination but
+    the time-out), in the order given: what "fell" means in a protocol's numbers."""
+    out = {}
+    for name, spec in (terminations or {}).items():
+        if spec is None or bool(spec.get("time_out", False)):
+            continue
+        params = spec.get("params") or {}
+        out[str(name)] = f"{spec.get('fn', name)}(" + ", ".join(f"{k}={params[k]}" for k in params) + ")"
+    return out
+
+
+def task_fall_rules(task: str) -> dict[str, str]:
+    """:func:`fall_rules` of ``conf/task/<task>.yaml`` as evaluated (its constraint rules off)."""
+    own = OmegaConf.create({"task": OmegaConf.load(_conf_dir() / "task" / f"{task}.yaml")})
+    return fall_rules(eval_task_config(own)[0].task.get("terminations"))
+
+
 def robot_label(cfg) -> str:
     name = str(cfg_get(cfg, "robot.name", "?"))
     return name + "-locked" if bool(cfg_get(cfg, "robot.arm_locked", False)) else name
@@ -206,6 +224,9 @@ def evaluate_checkpoint(cfg, path: Path, settings: EvalSettings, device: str, la
                               rec.protocol["control_dt_s"])
         if pulse is not None and pulse != own:
             rec.protocol["impulse_pulse_s"] = pulse
+    rules = fall_rules(cfg_get(ecfg, "task.terminations"))
+    if rules != task_fall_rules(task):  # recorded (like the pulse) only when not the task's own rules
+        rec.protocol["fall_rules"] = rules
     rec.outcome = info
     if info.get("diverged_worlds"):
         warnings.warn(f"{path}: the simulation of {info['diverged_worlds']} of {info['worlds']} worlds diverged; "

@@ -119,6 +119,8 @@ def metrics_dict(rec: EvalRecord) -> dict:
             out["impulse_pulse_s"] = float(rec.protocol["impulse_pulse_s"])
     else:
         raise ValueError(f"unknown task {rec.task!r}; expected turn, aerial or balance")
+    if (rec.protocol or {}).get("fall_rules") is not None:  # only when not the task's own rules (evaluate.py)
+        out["fall_rules"] = dict(rec.protocol["fall_rules"])
     return _clean(out)
 
 
@@ -251,7 +253,10 @@ def results_markdown(records: list[EvalRecord]) -> str:
     elif task == "balance":
         lo, hi = records[0].training_region_Ns
         speed = (records[0].protocol or {}).get("speed_mps", 1.0)
-        lines += [f"Commanded to walk at {speed:g} m/s, one impulse on the trunk; survived = no fall within 3 s. "
+        rules = (records[0].protocol or {}).get("fall_rules")
+        fall = ("no fall within 3 s" if rules is None else
+                "none of " + ", ".join(rules.values()) + " within 3 s (not the task's own fall rules)")
+        lines += [f"Commanded to walk at {speed:g} m/s, one impulse on the trunk; survived = {fall}. "
                   f"Training region: {lo:g} ≤ |J| ≤ {hi:g} N·s. Paper: 71.5 % without the arm, 81.5 % with it. "
                   "Walked: the base's median ground speed over the 0.5 s before the push.", ""]
         lines += ["| checkpoint | robot | points | survival rate | paper | in training region | fell before the push | walked (m/s) |",

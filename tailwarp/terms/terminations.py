@@ -26,6 +26,13 @@ def nonfoot_ground_contact(env) -> torch.Tensor:
 
 
 @register("termination")
+def trunk_ground_contact(env) -> torch.Tensor:
+    """The trunk itself touches the floor (thighs, shanks and the arm may): a narrower fall than
+    `nonfoot_ground_contact`, for asking how much a survival figure owes to the fall rule (docs/evaluation.md)."""
+    return env.state.trunk_contact
+
+
+@register("termination")
 def tilt_beyond(env, max_deg: float = 60.0) -> torch.Tensor:
     """angle(body z, world z) > max_deg."""
     return env.state.tilt_rad > math.radians(max_deg)
