@@ -53,6 +53,11 @@ commands=(
   "$E task=balance checkpoint=[$Z/balance-none,$Z/balance-widowx,$Z/balance-widowx-locked] task.events.impulse.duration_s=0.3 seed=2 out=$C/balance_walking_pulse_0.3s_seed2"
   "$E task=balance checkpoint=[$Z/balance-none,$Z/balance-widowx,$Z/balance-widowx-locked] task.events.impulse.duration_s=0.5 seed=1 out=$C/balance_walking_pulse_0.5s_seed1"
   "$E task=balance checkpoint=[$Z/balance-none,$Z/balance-widowx,$Z/balance-widowx-locked] task.events.impulse.duration_s=0.5 seed=2 out=$C/balance_walking_pulse_0.5s_seed2"
+  # the fall rule (session 38): only the trunk on the floor or a tilt past 75 deg ends a push; a thigh, shank or
+  # arm on the floor, which the task's rule (and training) counts as a fall, does not. The same three draws as above
+  "$E task=balance checkpoint=[$Z/balance-none,$Z/balance-widowx,$Z/balance-widowx-locked] task.terminations.body_contact.fn=trunk_ground_contact out=$C/balance_walking_trunk_fall"
+  "$E task=balance checkpoint=[$Z/balance-none,$Z/balance-widowx,$Z/balance-widowx-locked] task.terminations.body_contact.fn=trunk_ground_contact seed=1 out=$C/balance_walking_trunk_fall_seed1"
+  "$E task=balance checkpoint=[$Z/balance-none,$Z/balance-widowx,$Z/balance-widowx-locked] task.terminations.body_contact.fn=trunk_ground_contact seed=2 out=$C/balance_walking_trunk_fall_seed2"
   "$E task=turn stage=2 checkpoint=[$Z/turn-none,$Z/turn-widowx] out=$C/turn"
   "$E task=turn stage=2 checkpoint=[$Z/turn-none,$Z/turn-widowx,$Z/turn-widowx-locked] +eval.turn.repeats=8 +eval.turn.speeds_mps=[2.5,3.0,3.5,4.5] out=$C/turn_repeats"
   "$E task=turn stage=2 checkpoint=[$Z/turn-none,$Z/turn-widowx] +eval.turn.repeats=8 +eval.turn.speeds_mps=$T2 +eval.turn.turn_angle_deg=45 out=$C/turn_45deg"
