@@ -129,3 +129,26 @@ def test_shipped_comparisons_pairs_every_pulse_over_three_draws_and_against_the_
         cells = [c.strip() for c in whole.strip("|").split("|")]
         pushes = "337" if "spread" in s.splitlines()[0] else "1011"
         assert cells[1] == pushes and cells[4] == cells[5] == "0" and cells[2] == cells[3], whole
+
+
+def test_fall_rule_comparisons_find_no_push_lost_only_under_the_trunk_rule():
+    """scripts/fall_rule_comparisons.sh on the shipped walking evaluations: each robot under the task's fall rule
+    against the trunk rule over three draws (1011 pushes), then the robots against each other under the trunk rule.
+    The trunk rule is narrower and the worlds are the same until a first contact, so no push survived under the
+    task's rule is lost under it (only-A = 0) and B survives at least as many."""
+    compare = "runs/zoo/compare"
+    dry = subprocess.run(["bash", "scripts/fall_rule_comparisons.sh", compare], cwd=REPO,
+                         env={**os.environ, "DRY_RUN": "1"}, capture_output=True, text=True)
+    assert dry.returncode == 0, dry.stderr
+    cmds = dry.stdout.splitlines()
+    assert len(cmds) == 6
+    res = subprocess.run(["bash", "scripts/fall_rule_comparisons.sh", compare], cwd=REPO, capture_output=True, text=True)
+    assert res.returncode == 0, res.stderr
+    sections = res.stdout.split("\n### ")[1:]
+    assert len(sections) == 6
+    rule = [s for s in sections if "the task's fall rule (A) against the trunk rule (B)" in s]
+    assert len(rule) == 3
+    for s in rule:
+        whole = next(ln for ln in s.splitlines() if ln.startswith("| whole grid"))
+        cells = [c.strip() for c in whole.strip("|").split("|")]
+        assert cells[1] == "1011" and cells[4] == "0" and int(cells[3]) >= int(cells[2]), whole

@@ -39,6 +39,8 @@ rewards:
     arm_position: {fn: arm_pos_deviation, k: -15.0}
 terminations:
   time_out: {fn: episode_time_out, time_out: true}
+  # the paper gives no fall rule for balance; ours is the turn task's: anything but a foot on the floor (trunk,
+  # thighs, shanks, arm). fn=trunk_ground_contact counts only the trunk box (docs/tasks.md, "Balance fall")
   body_contact: {fn: nonfoot_ground_contact}
   tilt: {fn: tilt_beyond, params: {max_deg: 75.0}}
 stages:
