@@ -135,7 +135,7 @@ def test_fall_rule_comparisons_find_no_push_lost_only_under_the_trunk_rule():
     """scripts/fall_rule_comparisons.sh on the shipped walking evaluations: each robot under the task's fall rule
     against the trunk rule over three draws (1011 pushes), then the robots against each other under the trunk rule.
     The trunk rule is narrower and the worlds are the same until a first contact, so no push survived under the
-    task's rule is lost under it (only-A = 0) and B survives at least as many."""
+    task's rule is lost under it (only-A = 0); on the shipped walkers B survives more (session 38: +91 to +142)."""
     compare = "runs/zoo/compare"
     dry = subprocess.run(["bash", "scripts/fall_rule_comparisons.sh", compare], cwd=REPO,
                          env={**os.environ, "DRY_RUN": "1"}, capture_output=True, text=True)
@@ -151,4 +151,4 @@ def test_fall_rule_comparisons_find_no_push_lost_only_under_the_trunk_rule():
     for s in rule:
         whole = next(ln for ln in s.splitlines() if ln.startswith("| whole grid"))
         cells = [c.strip() for c in whole.strip("|").split("|")]
-        assert cells[1] == "1011" and cells[4] == "0" and int(cells[3]) >= int(cells[2]), whole
+        assert cells[1] == "1011" and cells[4] == "0" and int(cells[3].split()[0]) > int(cells[2].split()[0]), whole
