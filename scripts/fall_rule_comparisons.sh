@@ -22,18 +22,5 @@ for pr in "none widowx" "widowx widowx-locked" "none widowx-locked"; do
   set -- $pr
   sections+=("the trunk rule: $(label "$1") (A) against $(label "$2") (B), three draws|$(pooled_compare "0 1 2" "$c/balance_walking_trunk_fall%/$1" "$c/balance_walking_trunk_fall%/$2")")
 done
-if [ -n "${DRY_RUN:-}" ]; then
-  for x in "${sections[@]}"; do echo "${x#*|}"; done
-  exit 0
-fi
-echo "# The walking grid (1 m/s, 0.1 s pulses) under the task's fall rule and the trunk rule, push by push (McNemar exact p; pooled over draws 0-2)"
-echo
-echo "A is the first named, B the second. Folders: \`$c\`. Written by \`bash scripts/fall_rule_comparisons.sh $c\`."
-status=0
-for x in "${sections[@]}"; do
-  echo
-  echo "### ${x%%|*}"
-  echo
-  bash -c "${x#*|}" || status=1
-done
-exit "$status"
+run_sections "# The walking grid (1 m/s, 0.1 s pulses) under the task's fall rule and the trunk rule, push by push (McNemar exact p; pooled over draws 0-2)" "" \
+  "A is the first named, B the second. Folders: \`$c\`. Written by \`bash scripts/fall_rule_comparisons.sh $c\`."

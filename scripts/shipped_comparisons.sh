@@ -44,19 +44,6 @@ for r in none widowx widowx-locked; do
 done
 sections+=("WidowX (A) against the same policy with its arm held at the nominal pose (B)|$PY scripts/compare_balance_grids.py $new/balance_walking/widowx $new/balance_walking_held_arm")
 sections+=("WidowX (A) against the same policy with its arm frozen at the push (B)|$PY scripts/compare_balance_grids.py $new/balance_walking/widowx $new/balance_walking_frozen_arm")
-if [ -n "${DRY_RUN:-}" ]; then
-  for x in "${sections[@]}"; do echo "${x#*|}"; done
-  exit 0
-fi
-echo "# $new_name walkers against each other and against $old_name, push by push (McNemar exact p; pooled over draws 0-2 where named)"
-echo
-echo "A is the first policy named, B the second. NEW: \`$new\`; OLD ($old_name walkers): \`$old\`."
-echo "Written by \`bash scripts/shipped_comparisons.sh $new $old \"$old_name\" \"$new_name\"\`."
-status=0
-for x in "${sections[@]}"; do
-  echo
-  echo "### ${x%%|*}"
-  echo
-  bash -c "${x#*|}" || status=1
-done
-exit "$status"
+run_sections "# $new_name walkers against each other and against $old_name, push by push (McNemar exact p; pooled over draws 0-2 where named)" "" \
+  "A is the first policy named, B the second. NEW: \`$new\`; OLD ($old_name walkers): \`$old\`." \
+  "Written by \`bash scripts/shipped_comparisons.sh $new $old \"$old_name\" \"$new_name\"\`."

@@ -12,3 +12,21 @@ pooled_compare() {
   done
   echo "${PY:-.venv/bin/python} scripts/compare_balance_grids.py $args"
 }
+# run_sections HEADER_LINE...: the caller's array `sections` of "TITLE|COMMAND". With DRY_RUN set, print each COMMAND
+# only; else print the header lines, then each TITLE as a "###" heading followed by its COMMAND's output. Returns 1 if
+# any COMMAND failed (every one still runs).
+run_sections() {
+  local x line status=0
+  if [ -n "${DRY_RUN:-}" ]; then
+    for x in "${sections[@]}"; do echo "${x#*|}"; done
+    return 0
+  fi
+  for line in "$@"; do echo "$line"; done
+  for x in "${sections[@]}"; do
+    echo
+    echo "### ${x%%|*}"
+    echo
+    bash -c "${x#*|}" || status=1
+  done
+  return "$status"
+}
