@@ -1,4 +1,4 @@
-# Sourced by scripts/judge_balance_round.sh and scripts/shipped_comparisons.sh.
+# Sourced by scripts/judge_balance_round.sh, scripts/shipped_comparisons.sh and scripts/fall_rule_comparisons.sh.
 # pooled_compare "SEEDS" A B: the compare_balance_grids.py command that pools A against B over every seed of SEEDS,
 # one --also pair a seed. In A and B "@" stands for the seed and "%" for make zoo-eval's folder suffix of that seed
 # ("" for seed 0, "_seed<k>" otherwise): runs/zoo/compare/balance_walking%/none -> balance_walking/none, balance_walking_seed1/none.
