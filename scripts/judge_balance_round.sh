@@ -11,10 +11,18 @@
 #      OUT/compare.txt.
 # Logs: OUT/logs/. JOBS (default 2) evaluations side by side: ~25 min a seed for six candidates on 2 cores.
 # DRY_RUN=1 prints the commands only. ZOO (default runs/zoo), PY (default .venv/bin/python).
+# FALL_RULE=trunk: judge under the trunk rule instead (session 38: only the trunk on the floor ends a push;
+# task.terminations.body_contact.fn=trunk_ground_contact), against make zoo-eval's balance_walking_trunk_fall* folders;
+# OUT defaults to runs/.judge/NAME-trunk_fall. Default FALL_RULE=task, the task's own rule.
 set -u
 dir=${1:?usage: bash scripts/judge_balance_round.sh runs/candidates/NAME [OUT]}
 dir=${dir%/}
-out=${2:-runs/.judge/$(basename "$dir")}
+case ${FALL_RULE:-task} in
+  task) rule_args=""; walking=balance_walking; tag="" ;;
+  trunk) rule_args=" task.terminations.body_contact.fn=trunk_ground_contact"; walking=balance_walking_trunk_fall; tag=-trunk_fall ;;
+  *) echo "[judge] error: FALL_RULE=${FALL_RULE} is not one of task, trunk" >&2; exit 2 ;;
+esac
+out=${2:-runs/.judge/$(basename "$dir")$tag}
 PY=${PY:-.venv/bin/python}
 JOBS=${JOBS:-2}
 SEEDS=${SEEDS:-0 1 2}
@@ -25,7 +33,7 @@ for c in "$dir"/balance-*/; do
 done
 [ "${#cands[@]}" -gt 0 ] || { echo "[judge] error: no balance-*/policy.pt in $dir (make them with scripts/keep_round.py)" >&2; exit 2; }
 shipped() {  # the shipped evaluation of a robot under seed $2: make zoo-eval's folder
-  local d=$Z/compare/balance_walking
+  local d=$Z/compare/$walking
   [ "$2" = 0 ] || d=${d}_seed$2
   echo "$d/$1"
 }
@@ -43,7 +51,7 @@ done
 evals=()
 for s in $SEEDS; do
   for c in "${cands[@]}"; do
-    evals+=("$PY -m tailwarp mode=eval device=cpu task=balance checkpoint=$c seed=$s out=$out/seed$s/$(basename "$c")")
+    evals+=("$PY -m tailwarp mode=eval device=cpu task=balance checkpoint=$c seed=$s$rule_args out=$out/seed$s/$(basename "$c")")
   done
 done
 labels=()
@@ -56,7 +64,7 @@ compares=()
 for c in "${cands[@]}"; do
   n=$(basename "$c")
   r=$(robot_of "$n")
-  compares+=("$n against the shipped $r|$(pair "$out/seed@/$n" "$Z/compare/balance_walking%/$r")")
+  compares+=("$n against the shipped $r|$(pair "$out/seed@/$n" "$Z/compare/$walking%/$r")")
 done
 for c in "${cands[@]}"; do
   n=$(basename "$c")
