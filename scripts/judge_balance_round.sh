@@ -14,6 +14,8 @@
 # FALL_RULE=trunk: judge under the trunk rule instead (session 38: only the trunk on the floor ends a push;
 # task.terminations.body_contact.fn=trunk_ground_contact), against make zoo-eval's balance_walking_trunk_fall* folders;
 # OUT defaults to runs/.judge/NAME-trunk_fall. Default FALL_RULE=task, the task's own rule.
+# WALK_PROFILE=0 skips step 2 (the walk has no pushes, so it does not depend on the fall rule: judging a round under both
+# rules, run it once).
 set -u
 dir=${1:?usage: bash scripts/judge_balance_round.sh runs/candidates/NAME [OUT]}
 dir=${dir%/}
@@ -75,8 +77,9 @@ for c in "${cands[@]}"; do
       compares+=("$n against balance-$2-seed$k|$(pair "$out/seed@/$n" "$out/seed@/balance-$2-seed$k")")
   done
 done
+[ "${WALK_PROFILE:-1}" = 0 ] && profile=""
 if [ -n "${DRY_RUN:-}" ]; then
-  printf '%s\n' "${evals[@]}" "$profile"
+  printf '%s\n' "${evals[@]}" ${profile:+"$profile"}
   for x in "${compares[@]}"; do echo "${x#*|}"; done
   exit 0
 fi
@@ -84,14 +87,16 @@ fi
 mkdir -p "$out"
 status=0
 run_jobs judge "$out/logs" "$JOBS" "${evals[@]}" || status=1
-echo "[judge] the walk profile"
-bash -c "$profile" > "$out/logs/walk_profile.log" 2>&1 || { status=1; echo "[judge] the walk profile failed; see $out/logs/walk_profile.log"; }
+if [ -n "$profile" ]; then
+  echo "[judge] the walk profile"
+  bash -c "$profile" > "$out/logs/walk_profile.log" 2>&1 || { status=1; echo "[judge] the walk profile failed; see $out/logs/walk_profile.log"; }
+fi
 if [ "$status" -eq 0 ]; then
   : > "$out/compare.txt"
   for x in "${compares[@]}"; do
     { echo "== ${x%%|*}"; bash -c "${x#*|}"; echo; } >> "$out/compare.txt" 2>&1 || status=1
   done
-  tail -n 4 "$out/logs/walk_profile.log"
-  echo "[judge] done: $out/compare.txt, $out/walk_profile.png, $out/seed*/"
+  [ -z "$profile" ] || tail -n 4 "$out/logs/walk_profile.log"
+  echo "[judge] done: $out/compare.txt${profile:+, $out/walk_profile.png}, $out/seed*/"
 fi
 exit "$status"

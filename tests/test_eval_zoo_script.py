@@ -93,12 +93,14 @@ def test_judge_balance_round_evaluates_each_candidate_under_three_draws_and_pair
     against_start = [a for a in compares if "runs/zoo/compare/balance_walking/widowx-locked" in a]
     assert len(against_start) == 2 and all("runs/zoo/compare/balance_walking_seed2/widowx-locked" in a for a in against_start)
     trunk = subprocess.run(["bash", "scripts/judge_balance_round.sh", str(cands), str(out)], cwd=REPO,
-                           env={**os.environ, "DRY_RUN": "1", "FALL_RULE": "trunk"}, capture_output=True, text=True)
+                           env={**os.environ, "DRY_RUN": "1", "FALL_RULE": "trunk", "WALK_PROFILE": "0"},
+                           capture_output=True, text=True)
     assert trunk.returncode == 0, trunk.stderr
     trunk_lines = trunk.stdout.splitlines()
     trunk_evals = [ln for ln in trunk_lines if "mode=eval" in ln]
     assert len(trunk_evals) == 18 and all("task.terminations.body_contact.fn=trunk_ground_contact" in ln for ln in trunk_evals)
     assert not any("trunk_ground_contact" in ln for ln in evals)
+    assert not any("balance_walk_profile.py" in ln for ln in trunk_lines)  # WALK_PROFILE=0: the walk judged once
     trunk_compares = [ln.split()[2:] for ln in trunk_lines if "compare_balance_grids.py" in ln]
     shipped_sides = {p for args in trunk_compares for p in args if p.startswith("runs/zoo/")}
     assert len(shipped_sides) == 9  # three robots, three draws, all under the trunk rule
