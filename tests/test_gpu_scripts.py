@@ -303,6 +303,23 @@ def test_balance_sharp_round_starts_six_runs_from_the_shipped_policies(tmp_path,
                          capture_output=True, text=True)
     assert res.returncode == 2 and "CANDIDATES_widowx_locked=" in res.stderr and "balance-widowx-locked-seed0" in res.stderr
     assert not (tmp_path / "calls7.txt").exists()
+    # SEEDS=0: the three seed-0 jobs alone, in seed 0's run root; a seed other than 0 or 1 is refused
+    env["STUB_LOG"] = str(tmp_path / "calls8.txt")
+    res = subprocess.run(["bash", str(REPO / "scripts/gpu/rounds/balance_sharp.sh")], cwd=REPO,
+                         env={**env, "CANDIDATES": str(cands), "SEEDS": "0"}, capture_output=True, text=True)
+    assert res.returncode == 0, res.stderr
+    calls = (tmp_path / "calls8.txt").read_text().splitlines()
+    robots = set()
+    for call in calls:
+        opts = dict(a.split("=", 1) for a in call.split()[call.split().index("tailwarp") + 1:])
+        assert opts["seed"] == "0" and Path(opts["run_root"]).name == "runs_balsharp"
+        robots.add(opts["robot"] + ("-locked" if opts.get("robot.arm_locked") == "true" else ""))
+    assert len(calls) == 3 and robots == {"none", "widowx", "widowx-locked"}
+    env["STUB_LOG"] = str(tmp_path / "calls9.txt")
+    res = subprocess.run(["bash", str(REPO / "scripts/gpu/rounds/balance_sharp.sh")], cwd=REPO,
+                         env={**env, "CANDIDATES": str(cands), "SEEDS": "0 2"}, capture_output=True, text=True)
+    assert res.returncode == 2 and "SEEDS takes 0 and/or 1" in res.stderr and "'2'" in res.stderr
+    assert not (tmp_path / "calls9.txt").exists()
     # a round missing one candidate refuses before anything runs
     (cands / "balance-widowx-seed1" / "manifest.json").unlink()
     env["STUB_LOG"] = str(tmp_path / "calls5.txt")

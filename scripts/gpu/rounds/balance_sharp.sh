@@ -19,6 +19,8 @@
 # CANDIDATES_none / CANDIDATES_widowx / CANDIDATES_widowx_locked: that robot's round folder instead (e.g. session 36:
 # the bare runs of session 35 stand still at 2.5-3 m/s, so the bare seeds may start from session 34's round while the arm
 # runs go on from session 35's; `git checkout 5dcd224 -- runs/candidates/s34-balance` brings that folder back).
+# SEEDS: the training seeds to run (default "0 1"); SEEDS=0 runs the three seed-0 jobs alone, each with twice the GPU share
+# of a six-run round (for a short call; seed 0's runs are the ones shipped).
 # EXTRA: more overrides for every job, comma-separated (e.g. EXTRA=agent=ppo_fast: rsl_rl's update as one CUDA
 # graph and no host reads, the same numbers, 1.48x one run's training on an H200 in session 32).
 # When the call returns, keep its policies in git before anything else (session 32 lost its six runs with the checkout):
@@ -37,18 +39,23 @@ start() {  # start ROBOT SEED: the policy a job trains on from
   c=${!v:-}
   if [ -n "$c" ]; then echo "$c/balance-$1-seed$2"; else echo "$Z/balance-$1"; fi
 }
+SEEDS=${SEEDS:-0 1}  # the training seeds to run, each robot's: SEEDS=0 runs the three seed-0 jobs alone (twice each one's share of the GPU)
+for k in $SEEDS; do
+  case "$k" in 0|1) ;; *) echo "[balance_sharp] error: SEEDS takes 0 and/or 1 (seed 0 in runs_balsharp, seed 1 in runs_balsharp_b), got '$k'" >&2; exit 2;; esac
+done
 for r in none widowx widowx-locked; do
   v=$(cands_var "$r")
   if [ -n "${!v:-}" ]; then what="candidate ($v=${!v})"; else what="shipped policy (ZOO=$Z)"; fi
-  for k in 0 1; do
+  for k in $SEEDS; do
     s=$(start "$r" "$k")
     [ -f "$s/manifest.json" ] || { echo "[balance_sharp] error: no start $s: its $what has no manifest.json; run from the project root or set ZOO= (or CANDIDATES=)" >&2; exit 2; }
   done
 done
-NUM_ENVS=${NUM_ENVS:-4096} exec bash "$here/../train_round.sh" \
-  "balance:none:1:3000:$B,run_root=runs_balsharp,seed=0,init_from=$(start none 0)" \
-  "balance:widowx:1:3000:$B,run_root=runs_balsharp,seed=0,init_from=$(start widowx 0)" \
-  "balance:widowx:1:3000:$B,run_root=runs_balsharp,seed=0,robot.arm_locked=true,init_from=$(start widowx-locked 0)" \
-  "balance:none:1:3000:$B,run_root=runs_balsharp_b,seed=1,init_from=$(start none 1)" \
-  "balance:widowx:1:3000:$B,run_root=runs_balsharp_b,seed=1,init_from=$(start widowx 1)" \
-  "balance:widowx:1:3000:$B,run_root=runs_balsharp_b,seed=1,robot.arm_locked=true,init_from=$(start widowx-locked 1)"
+jobs=()
+for k in $SEEDS; do
+  root=runs_balsharp; [ "$k" = 1 ] && root=runs_balsharp_b
+  jobs+=("balance:none:1:3000:$B,run_root=$root,seed=$k,init_from=$(start none "$k")"
+         "balance:widowx:1:3000:$B,run_root=$root,seed=$k,init_from=$(start widowx "$k")"
+         "balance:widowx:1:3000:$B,run_root=$root,seed=$k,robot.arm_locked=true,init_from=$(start widowx-locked "$k")")
+done
+NUM_ENVS=${NUM_ENVS:-4096} exec bash "$here/../train_round.sh" "${jobs[@]}"
