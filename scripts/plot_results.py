@@ -4,11 +4,15 @@
 
 Bar panels, one bar per robot, ours beside the paper's where the paper gives a number:
 - aerial: max rotation toward upright in 0–0.5 s (`compare/aerial`), and landings;
-- balance: survival over the impulse grid, with mean and with sampled actions (`compare/balance`,
-  `compare/balance_sample`: the `balance-<robot>-standing` policies, which stand still), and of the policies that walk
-  through the pushes (`compare/balance_walking`, the default `balance-<robot>` ones since session 22), their mean
-  over three draws of start noise, and that mean with the same impulses as 0.5 s pulses
-  (`compare/balance_walking_pulse_0.5s{,_seed1,_seed2}`; the paper gives no pulse length, we train at 0.1 s);
+- balance, standing: survival over the impulse grid with mean and with sampled actions (`compare/balance`,
+  `compare/balance_sample`: the `balance-<robot>-standing` policies, which stand still; no paper bar, the paper's
+  robots walk);
+- balance, walking: survival of the policies that walk through the pushes (`compare/balance_walking`, the default
+  `balance-<robot>` ones since session 22) in one draw of start noise, their mean over three draws, that mean under
+  the trunk-only fall rule (`compare/balance_walking_trunk_fall{,_seed1,_seed2}`: a thigh, shank or arm on the floor
+  does not end a push; the paper gives no fall rule) and with the same impulses as 0.5 s pulses
+  (`compare/balance_walking_pulse_0.5s{,_seed1,_seed2}`; the paper gives no pulse length, we train at 0.1 s), beside
+  the paper's;
 - turn: the median push-out with each turn's command time drawn over the gait (`compare/turn_64_spread`,
   64 turns per speed, `eval.turn.command_spread_s` 0.4: at a fixed time all of a policy's turns start
   at one phase of its gait, and the phase alone moves the push-out by up to 0.5 m at 4.5 m/s, session
@@ -31,6 +35,7 @@ from tailwarp.eval.metrics import pushout_friction_brackets
 from tailwarp.eval.results import PAPER
 
 ROBOTS = ("none", "widowx", "widowx-locked", "viperx")  # widowx-locked: the arm robot trained with its arm locked (no paper figure)
+SEEDS = ("", "_seed1", "_seed2")  # the suffixes of a comparison's three draws of start noise (eval seeds 0, 1, 2)
 SIM_CONF = Path(__file__).resolve().parents[1] / "conf" / "sim" / "default.yaml"
 
 
@@ -73,27 +78,29 @@ def panels(compare: Path) -> list[dict]:
             bars += [(r, "ours", 12 * m["success_rate"])] + _paper(r, "paper", PAPER["aerial"]["success_rate"], 12)
         out.append({"title": "aerial: landings on the feet (of 12 drops)", "ylabel": "drops", "bars": bars})
     mean, sample = load(compare, "balance"), load(compare, "balance_sample")
-    walking = load(compare, "balance_walking")
-    # the walking grid under more draws of start noise (eval seed 1, 2; session 29): their mean beside seed 0's bar
-    draws = [walking, load(compare, "balance_walking_seed1"), load(compare, "balance_walking_seed2")]
-    # the same impulses over 0.5 s pulses, three draws (session 31)
-    long_pulses = [load(compare, f"balance_walking_pulse_0.5s{s}") for s in ("", "_seed1", "_seed2")]
-    if mean or walking:
+    if mean or sample:  # the standing policies (balance-<robot>-standing): the paper's protocol walks, so no paper bar
         bars = []
-        for r in [r for r in ROBOTS if r in mean or r in walking]:
+        for r in [r for r in ROBOTS if r in mean or r in sample]:
             if r in mean:
-                bars.append((r, "ours, standing, mean actions", 100 * mean[r]["survival_rate"]))
+                bars.append((r, "mean actions", 100 * mean[r]["survival_rate"]))
             if r in sample:
-                bars.append((r, "ours, standing, sampled actions", 100 * sample[r]["survival_rate"]))
-            if r in walking:
-                bars.append((r, "ours, walking", 100 * walking[r]["survival_rate"]))
-            if all(r in d for d in draws):
-                bars.append((r, "ours, walking, mean of 3 draws", 100 * sum(d[r]["survival_rate"] for d in draws) / 3))
-            if all(r in d for d in long_pulses):
-                bars.append((r, "ours, walking, 0.5 s pulses, mean of 3 draws",
-                             100 * sum(d[r]["survival_rate"] for d in long_pulses) / 3))
+                bars.append((r, "sampled actions", 100 * sample[r]["survival_rate"]))
+        out.append({"title": "balance, standing policies: survival, impulse grid", "ylabel": "%", "bars": bars})
+    walking = load(compare, "balance_walking")
+    # the walking grid under more draws of start noise (eval seed 1, 2; session 29): their mean beside seed 0's bar;
+    # that mean under the trunk-only fall rule (session 38) and with the same impulses as 0.5 s pulses (session 31)
+    means = {"0.1 s, 3 draws": [walking] + [load(compare, f"balance_walking_seed{k}") for k in (1, 2)],
+             "0.1 s, trunk-only fall, 3 draws": [load(compare, f"balance_walking_trunk_fall{s}") for s in SEEDS],
+             "0.5 s, 3 draws": [load(compare, f"balance_walking_pulse_0.5s{s}") for s in SEEDS]}
+    if walking:
+        bars = []
+        for r in [r for r in ROBOTS if r in walking]:
+            bars.append((r, "0.1 s pulses (trained), 1 draw", 100 * walking[r]["survival_rate"]))
+            for series, draws in means.items():
+                if all(r in d for d in draws):
+                    bars.append((r, series, 100 * sum(d[r]["survival_rate"] for d in draws) / 3))
             bars += _paper(r, "paper", PAPER["balance"]["survival_rate"], 100)
-        out.append({"title": "balance: survival over the impulse grid", "ylabel": "%", "bars": bars})
+        out.append({"title": "balance, walking policies: survival, impulse grid", "ylabel": "%", "bars": bars})
     spread = load(compare, "turn_64_spread")
     if spread:
         bars = []
@@ -143,7 +150,7 @@ def plot(compare: Path, out: Path) -> list[dict]:
     ps = panels(compare)
     if not ps:
         raise FileNotFoundError(f"{compare}: none of aerial, balance, turn_repeats has metrics.json files")
-    cols = min(3, len(ps))
+    cols = min(4, len(ps))
     rows = (len(ps) + cols - 1) // cols
     fig, axes = plt.subplots(rows, cols, figsize=(4.6 * cols, 3.8 * rows), squeeze=False)
     for ax in list(axes.flat)[len(ps):]:
@@ -169,7 +176,7 @@ def plot(compare: Path, out: Path) -> list[dict]:
                 if v == 0:
                     ax.text(xi, 0, "0", ha="center", va="bottom", fontsize=7)
         top = np.nanmax([v for _, _, v in p["bars"]] + [1.0])
-        ax.set_ylim(0, 1.3 * top)  # room for the legend above the bars
+        ax.set_ylim(0, (1.18 + 0.11 * ((len(series) + 1) // 2)) * top)  # room for the legend's rows above the bars
         ax.set_xticks(np.arange(len(groups)), groups)
         ax.legend(fontsize=7, loc="upper left", ncol=2)
     save_figure(fig, out)

@@ -26,17 +26,22 @@ def test_bars_are_the_shipped_metrics_and_the_papers(tmp_path):
     assert rot[("viperx", "ours")] == viperx["max_rotation_deg_0_5s"]
     assert rot[("viperx", "paper")] == PAPER["aerial"]["max_rotation_deg_0_5s"]["viperx"]
     sample = json.loads((COMPARE / "balance_sample" / "widowx" / "metrics.json").read_text())
-    bal = dict(((g, s), v) for g, s, v in ps["balance:%"])
-    assert bal[("widowx", "ours, standing, sampled actions")] == pytest.approx(100 * sample["survival_rate"])
+    stand = dict(((g, s), v) for g, s, v in ps["balance, standing policies:%"])
+    assert stand[("widowx", "sampled actions")] == pytest.approx(100 * sample["survival_rate"])
+    assert not any(s == "paper" for _, s in stand)  # the paper's robots walk: its bar is on the walking panel
     walking = json.loads((COMPARE / "balance_walking" / "none" / "metrics.json").read_text())
-    assert bal[("none", "ours, walking")] == pytest.approx(100 * walking["survival_rate"])
-    rates = [json.loads((COMPARE / d / "widowx" / "metrics.json").read_text())["survival_rate"]
-             for d in ("balance_walking", "balance_walking_seed1", "balance_walking_seed2")]
-    assert bal[("widowx", "ours, walking, mean of 3 draws")] == pytest.approx(100 * sum(rates) / 3)
-    rates = [json.loads((COMPARE / d / "widowx" / "metrics.json").read_text())["survival_rate"]
-             for d in ("balance_walking_pulse_0.5s", "balance_walking_pulse_0.5s_seed1", "balance_walking_pulse_0.5s_seed2")]
-    assert bal[("widowx", "ours, walking, 0.5 s pulses, mean of 3 draws")] == pytest.approx(100 * sum(rates) / 3)
-    assert len(set(rates)) > 1  # three draws, not one evaluation three times
+    bal = dict(((g, s), v) for g, s, v in ps["balance, walking policies:%"])
+    assert bal[("none", "0.1 s pulses (trained), 1 draw")] == pytest.approx(100 * walking["survival_rate"])
+    assert bal[("widowx", "paper")] == pytest.approx(100 * PAPER["balance"]["survival_rate"]["widowx"])
+    for series, folder in (("0.1 s, 3 draws", "balance_walking"), ("0.1 s, trunk-only fall, 3 draws", "balance_walking_trunk_fall"),
+                           ("0.5 s, 3 draws", "balance_walking_pulse_0.5s")):
+        rates = [json.loads((COMPARE / f"{folder}{k}" / "widowx" / "metrics.json").read_text())["survival_rate"]
+                 for k in ("", "_seed1", "_seed2")]
+        assert bal[("widowx", series)] == pytest.approx(100 * sum(rates) / 3), series
+        assert len(set(rates)) > 1  # three draws, not one evaluation three times
+    # the trunk-only rule ends fewer pushes than the task's: never below it, robot by robot
+    for r in ("none", "widowx", "widowx-locked"):
+        assert bal[(r, "0.1 s, trunk-only fall, 3 draws")] > bal[(r, "0.1 s, 3 draws")]
     turn = json.loads((COMPARE / "turn_repeats" / "none" / "metrics.json").read_text())
     spread = json.loads((COMPARE / "turn_64_spread" / "widowx" / "metrics.json").read_text())
     over_gait = dict(((g, s), v) for g, s, v in ps["turn 135°, command over the gait:push-out (m)"])
@@ -61,12 +66,13 @@ def test_bars_are_the_shipped_metrics_and_the_papers(tmp_path):
     (tmp_path / "b" / "balance" / "widowx-locked").mkdir(parents=True)
     (tmp_path / "b" / "balance" / "widowx-locked" / "metrics.json").write_text(json.dumps({"survival_rate": 0.25}))
     (bars,) = [p["bars"] for p in pr.panels(tmp_path / "b")]
-    assert bars == [("widowx-locked", "ours, standing, mean actions", 25.0)]
+    assert bars == [("widowx-locked", "mean actions", 25.0)]
     # the walking policies alone still make the panel, with the paper's bar beside them
     (tmp_path / "w" / "balance_walking" / "none").mkdir(parents=True)
     (tmp_path / "w" / "balance_walking" / "none" / "metrics.json").write_text(json.dumps({"survival_rate": 0.4}))
     (bars,) = [p["bars"] for p in pr.panels(tmp_path / "w")]
-    assert bars == [("none", "ours, walking", 40.0), ("none", "paper", 100 * PAPER["balance"]["survival_rate"]["none"])]
+    assert bars == [("none", "0.1 s pulses (trained), 1 draw", 40.0),
+                    ("none", "paper", 100 * PAPER["balance"]["survival_rate"]["none"])]
     # the friction bound drawn under the points uses the floor's friction every policy ran on
     assert scatter[0]["mu"] == OmegaConf.load(REPO / "conf" / "sim" / "default.yaml").floor_friction
     # every shipped episode lies above the bound (a point below it would mean a wrong metric or bound)
