@@ -89,7 +89,7 @@ def panels(compare: Path) -> list[dict]:
     walking = load(compare, "balance_walking")
     # the walking grid under more draws of start noise (eval seed 1, 2; session 29): their mean beside seed 0's bar;
     # that mean under the trunk-only fall rule (session 38) and with the same impulses as 0.5 s pulses (session 31)
-    means = {"0.1 s, 3 draws": [walking] + [load(compare, f"balance_walking_seed{k}") for k in (1, 2)],
+    means = {"0.1 s, 3 draws": [load(compare, f"balance_walking{s}") for s in SEEDS],
              "0.1 s, trunk-only fall, 3 draws": [load(compare, f"balance_walking_trunk_fall{s}") for s in SEEDS],
              "0.5 s, 3 draws": [load(compare, f"balance_walking_pulse_0.5s{s}") for s in SEEDS]}
     if walking:
