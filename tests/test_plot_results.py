@@ -39,7 +39,7 @@ def test_bars_are_the_shipped_metrics_and_the_papers(tmp_path):
                  for k in ("", "_seed1", "_seed2")]
         assert bal[("widowx", series)] == pytest.approx(100 * sum(rates) / 3), series
         assert len(set(rates)) > 1  # three draws, not one evaluation three times
-    # the trunk-only rule ends fewer pushes than the task's: never below it, robot by robot
+    # the trunk-only rule ends fewer pushes than the task's: above it, robot by robot
     for r in ("none", "widowx", "widowx-locked"):
         assert bal[(r, "0.1 s, trunk-only fall, 3 draws")] > bal[(r, "0.1 s, 3 draws")]
     turn = json.loads((COMPARE / "turn_repeats" / "none" / "metrics.json").read_text())
